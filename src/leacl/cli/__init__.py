@@ -1,0 +1,31 @@
+"""The `leacl` command line: a thin typer layer over library functions.
+
+Each command group lives in its own module and is attached here; modules import their heavy
+dependencies (MuJoCo, torch) inside the command functions so `leacl --help` stays instant.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from leacl.cli import doctor
+
+app = typer.Typer(
+    name="leacl",
+    help="LLM-enhanced automatic curriculum learning for LIBERO manipulation tasks.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+@app.callback()
+def _root() -> None:
+    """LLM-enhanced automatic curriculum learning for LIBERO manipulation tasks."""
+
+
+app.command("doctor")(doctor.doctor)
+
+
+def main() -> None:
+    app()
