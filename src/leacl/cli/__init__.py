@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from leacl.cli import doctor
+from leacl.cli import doctor, spec, tasks
 
 app = typer.Typer(
     name="leacl",
@@ -24,6 +24,8 @@ def _root() -> None:
     """LLM-enhanced automatic curriculum learning for LIBERO manipulation tasks."""
 
 
+app.command("tasks")(tasks.tasks)
+app.add_typer(spec.app, name="spec")
 app.command("doctor")(doctor.doctor)
 
 

@@ -315,3 +315,46 @@ ARTICULATIONS: dict[str, Articulation] = {
     )
 }
 """Articulated categories with LIBERO's thresholds, checked against LIBERO in the tests."""
+
+
+@dataclass(frozen=True)
+class VirtualSite:
+    """A named point on a fixture that stock LIBERO's XML does not name but LIBERO+ predicates
+    target (the drawer handles, the microwave handle, the stove knob).
+
+    The LIBERO+ authors added these as XML sites in their LIBERO fork; we keep the assets
+    untouched and define the sites as data: the owning body (without the `<fixture>_` prefix),
+    the centre in that body's frame and a half-size box, taken from the handle collision geoms
+    in `articulated_objects/<category>.xml`. The full name is `<fixture>_<name>`, e.g.
+    `wooden_cabinet_1_bottom_handle`.
+    """
+
+    category: str
+    name: str
+    body: str
+    pos: tuple[float, float, float]
+    half_size: tuple[float, float, float]
+
+
+def _cabinet_handles(category: str) -> tuple[VirtualSite, ...]:
+    heights = {"top": 0.18393, "middle": 0.11041, "bottom": 0.04114}
+    return tuple(
+        VirtualSite(category, f"{level}_handle", f"cabinet_{level}", (-0.00278, -0.10161, z),
+                    (0.04445, 0.0077, 0.00817))
+        for level, z in heights.items()
+    )
+
+
+VIRTUAL_SITES: tuple[VirtualSite, ...] = (
+    *_cabinet_handles("wooden_cabinet"),
+    *_cabinet_handles("white_cabinet"),
+    *_cabinet_handles("yellow_cabinet"),
+    VirtualSite("microwave", "handle_region", "microdoorroot", (0.2375, -0.054, 0.0),
+                (0.01, 0.01, 0.075)),
+    VirtualSite("flat_stove", "knob_region", "button", (0.0, 0.0, 0.0), (0.02, 0.02, 0.02)),
+)
+"""Extra named sites per fixture category (see `VirtualSite`)."""
+
+
+def virtual_sites_for(category: str) -> tuple[VirtualSite, ...]:
+    return tuple(s for s in VIRTUAL_SITES if s.category == category)
