@@ -79,7 +79,15 @@ def _region(region: Region) -> list[str]:
 
 
 def _declarations(decls: tuple[Declaration, ...]) -> list[str]:
-    return [f"{d.name} - {d.category}" for d in decls]
+    """`moka_pot_1 moka_pot_2 - moka_pot`: LIBERO keys declarations by category, so names of
+    one category must share a line (a second line would replace the first)."""
+    lines: list[tuple[list[str], str]] = []
+    for d in decls:
+        if lines and lines[-1][1] == d.category:
+            lines[-1][0].append(d.name)
+        else:
+            lines.append(([d.name], d.category))
+    return [f"{' '.join(names)} - {category}" for names, category in lines]
 
 
 def _section(head: str, body: list[str]) -> list[str]:

@@ -161,6 +161,17 @@ class _Checker:
                      "write (:domain robosuite)")
 
     def _declarations(self) -> None:
+        for group in (self.problem.fixtures, self.problem.objects):
+            last_category = None
+            closed: set[str] = set()
+            for decl in group:
+                if decl.category in closed and decl.category != last_category:
+                    self.add("split-category", f"category '{decl.category}' is declared in two "
+                             "places; LIBERO keeps only the last group, losing the earlier names",
+                             decl.span, f"list all {decl.category} names together: "
+                             f"a_1 a_2 - {decl.category}")
+                closed.add(decl.category)
+                last_category = decl.category
         seen: dict[str, Span] = {}
         for decl in (*self.problem.fixtures, *self.problem.objects):
             if decl.name in seen:
@@ -276,8 +287,23 @@ class _Checker:
         count = f"{lo}" if lo == hi else f"{lo} to {hi}"
         details = "; ".join(p.describe() for p in pred.params) or "no arguments"
         got = len(atom.args)
-        # An argument of the wrong class (a number where a name belongs) reads as an arity
-        # problem to the binder; say which argument it was when the count itself is right.
+        # An argument of the wrong class (a name where a number belongs) fails binding like a
+        # wrong count would; when the count is right, point at the argument itself.
+        positional = (pred.params if got == hi else
+                      tuple(p for p in pred.params if not p.optional) if got == lo else ())
+        for param, arg in zip(positional, atom.args):
+            if param.kind is ArgKind.NUMBER and isinstance(arg, Name):
+                assert param.number is not None
+                self.add("not-a-number", f"{param.name} in {format_formula(atom)} must be a "
+                         f"number, found '{arg.text}'", arg.span,
+                         f"write a number in [{param.number.low:g}, {param.number.high:g}] "
+                         f"({param.number.meaning}) or a ?slot")
+                return
+            if param.kind is not ArgKind.NUMBER and not isinstance(arg, Name):
+                self.add("wrong-kind", f"argument {param.name} of {format_formula(atom)} must be "
+                         f"{_KIND_WORDS[param.kind]}, found a number", arg.span,
+                         f"write {pred.signature()}")
+                return
         if lo <= got <= hi:
             message = (f"arguments of {format_formula(atom)} do not match {pred.signature()}: "
                        f"{details}")
