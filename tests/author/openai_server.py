@@ -31,6 +31,8 @@ class Status:
     code: int
     message: str = "scripted error"
     headers: dict[str, str] = field(default_factory=dict)
+    error_code: str | None = None
+    """The `error.code` field of the body, e.g. OpenAI's `insufficient_quota`."""
 
 
 @dataclass(frozen=True)
@@ -184,7 +186,8 @@ def _handler_for(server: ScriptedOpenAIServer) -> type[BaseHTTPRequestHandler]:
             })
 
         def _send_error(self, status: Status) -> None:
-            error = {"message": status.message, "type": "invalid_request_error", "code": None,
+            error = {"message": status.message, "type": "invalid_request_error",
+                     "code": status.error_code,
                      "param": None}
             self._send_json(status.code, {"error": error}, status.headers)
 

@@ -253,7 +253,9 @@ class LLMClient:
             except (openai.APIStatusError, openai.APIConnectionError) as err:
                 if not _is_transient(err):
                     status = getattr(err, "status_code", None)
-                    raise LLMRequestError(self._describe(err, purpose), status=status) from err
+                    hint = ("; the account's quota is exhausted, so retrying cannot help: check "
+                            "its plan and billing") if getattr(err, "code", None) == "insufficient_quota" else ""
+                    raise LLMRequestError(self._describe(err, purpose) + hint, status=status) from err
                 if retries >= self.config.max_retries:
                     raise LLMUnavailableError(
                         f"{self._describe(err, purpose)}; gave up after {stats.attempts} attempts "
