@@ -1,0 +1,134 @@
+"""ALP-GMM (Portelas et al., CoRL 2019; TeachMyAgent ``alp_gmm.py``), in the unit cube.
+
+Absolute learning progress of an episode is ``|p - p_nn|``, ``p_nn`` being the performance of
+the nearest earlier task among the last ``alp_buffer`` episodes. Every ``fit_rate`` episodes a
+Gaussian mixture is fitted to the last ``fit_rate`` (task, ALP) points, for each k in
+``potential_ks``, and the lowest-AIC mixture is kept. Tasks are then drawn by picking a
+component in proportion to its mean ALP and sampling its task marginal; a share
+``random_task_ratio`` of draws (and every draw before the first fit) is uniform, so new
+progress elsewhere can still be discovered.
+
+Differences from TeachMyAgent: the nearest neighbour is searched in unit coordinates, not raw
+ones (acl.md, "Pitfalls"); and ALP values are computed in one vectorised pass at refit time
+rather than one kd-tree query per episode. The result is the same: each episode is compared
+with the episodes that were *reported* before it, within the window.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from leacl.teachers._gmm import Mixture, MixtureSampler, fit_best_mixture
+from leacl.teachers.base import Task, Teacher
+from leacl.teachers.space import TaskSpace
+
+
+def check_gmm_hyperparameters(name: str, fit_rate: int, random_task_ratio: float,
+                              potential_ks: Sequence[int]) -> tuple[int, ...]:
+    """Shared validation for the GMM teachers; returns ``potential_ks`` as a tuple."""
+    if int(fit_rate) != fit_rate or fit_rate < 2:
+        raise ValueError(f"{name}: fit_rate must be an integer >= 2, got {fit_rate}")
+    if not 0.0 <= random_task_ratio <= 1.0:
+        raise ValueError(f"{name}: random_task_ratio must lie in [0, 1], got {random_task_ratio}")
+    ks = tuple(int(k) for k in potential_ks)
+    if not ks or min(ks) < 1 or max(ks) > fit_rate:
+        raise ValueError(f"{name}: potential_ks must be non-empty integers in [1, fit_rate], "
+                         f"got {list(potential_ks)}")
+    return ks
+
+
+class ALPGMMTeacher(Teacher):
+    """Samples where absolute learning progress is high, modelled by a GMM.
+
+    :param fit_rate: episodes between refits (and bootstrap length). Default 150 (TMA CLI and
+        Bench; TMA Class 250).
+    :param random_task_ratio: share of uniform draws. Default 0.1 (between TMA Bench 0.05 and
+        TMA Class 0.2).
+    :param potential_ks: candidate component counts. Default 2..10 (TMA Class; CLI 2..9).
+    :param alp_buffer: how many past episodes the nearest-neighbour search looks back. Default
+        500 (TMA ``BufferedDataset``).
+    """
+
+    name = "alp-gmm"
+    description = "Absolute learning progress + GMM (Portelas et al. 2019): sample where " \
+                  "performance changes."
+
+    def __init__(self, space: TaskSpace, *, fit_rate: int = 150, random_task_ratio: float = 0.1,
+                 potential_ks: Sequence[int] = tuple(range(2, 11)), alp_buffer: int = 500,
+                 **kwargs: Any) -> None:
+        super().__init__(space, **kwargs)
+        ks = check_gmm_hyperparameters(self.name, fit_rate, random_task_ratio, potential_ks)
+        if int(alp_buffer) != alp_buffer or alp_buffer < 1:
+            raise ValueError(f"{self.name}: alp_buffer must be a positive integer, "
+                             f"got {alp_buffer}")
+        self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
+                       "potential_ks": ks, "alp_buffer": int(alp_buffer)}
+        self._units: list[np.ndarray] = []
+        self._perfs: list[float] = []
+        self._n_seen = 0
+        self._mixture: Mixture | None = None
+        self._sampler: MixtureSampler | None = None
+        self._mean_alp = 0.0
+
+    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
+        if self._sampler is None or self._rng.random() < self.config["random_task_ratio"]:
+            return self._rng.random(self.space.ndim), {}
+        point, component = self._sampler.sample(self._rng)
+        return point, {"component": component}
+
+    def _observe(self, task: Task, performance: float) -> None:
+        self._units.append(task.unit)
+        self._perfs.append(performance)
+        self._n_seen += 1
+        if self._n_seen % self.config["fit_rate"] == 0:
+            self._refit()
+
+    def _window_alp(self) -> np.ndarray:
+        """ALP of the last ``fit_rate`` episodes against their predecessors in the window."""
+        fit_rate, buffer = self.config["fit_rate"], self.config["alp_buffer"]
+        units = np.array(self._units)
+        perfs = np.array(self._perfs)
+        m = len(units)
+        new = np.arange(m - fit_rate, m)
+        dist = ((units[new, None, :] - units[None, :, :]) ** 2).sum(axis=-1)
+        earlier = np.arange(m)[None, :]
+        valid = (earlier < new[:, None]) & (earlier >= new[:, None] - buffer)
+        dist[~valid] = np.inf
+        nearest = np.argmin(dist, axis=1)
+        alp = np.abs(perfs[new] - perfs[nearest])
+        alp[~valid.any(axis=1)] = 0.0  # the very first episode has no predecessor
+        return alp
+
+    def _refit(self) -> None:
+        fit_rate = self.config["fit_rate"]
+        alp = self._window_alp()
+        data = np.column_stack([np.array(self._units[-fit_rate:]), alp])
+        self._set_mixture(fit_best_mixture(data, self.config["potential_ks"], self._rng))
+        self._mean_alp = float(alp.mean())
+        keep = self.config["alp_buffer"]
+        del self._units[:-keep], self._perfs[:-keep]
+
+    def _set_mixture(self, mixture: Mixture) -> None:
+        self._mixture = mixture
+        self._sampler = MixtureSampler(mixture, mixture.means[:, -1], self.space.ndim)
+
+    def _metrics(self) -> dict[str, float]:
+        return {"alp_gmm/components": float(0 if self._mixture is None else self._mixture.k),
+                "alp_gmm/mean_alp": self._mean_alp}
+
+    def _algo_state(self) -> dict[str, Any]:
+        return {"units": [u.tolist() for u in self._units], "perfs": list(self._perfs),
+                "n_seen": self._n_seen, "mean_alp": self._mean_alp,
+                "mixture": None if self._mixture is None else self._mixture.to_plain()}
+
+    def _load_algo_state(self, state: Mapping[str, Any]) -> None:
+        self._units = [np.asarray(u, dtype=float) for u in state["units"]]
+        self._perfs = [float(p) for p in state["perfs"]]
+        self._n_seen = int(state["n_seen"])
+        self._mean_alp = float(state["mean_alp"])
+        self._mixture, self._sampler = None, None
+        if state["mixture"] is not None:
+            self._set_mixture(Mixture.from_plain(state["mixture"]))

@@ -1,0 +1,88 @@
+"""Covar-GMM (Moulin-Frier et al. 2014; TeachMyAgent ``covar_gmm.py``), in the unit cube.
+
+Every ``fit_rate`` episodes a Gaussian mixture is fitted to the last ``fit_rate``
+(task, relative time, performance) points, relative time being the episode's position in that
+batch scaled to [0, 1) as in TeachMyAgent. A component's learning progress is the covariance
+between time and performance inside it: positive where the student is getting better. Tasks
+come from components in proportion to ``max(0, cov)`` (``|cov|`` with ``absolute_lp``, which
+also chases forgetting); ``random_task_ratio`` of the draws, and all draws before the first fit,
+are uniform.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from leacl.teachers._gmm import Mixture, MixtureSampler, fit_best_mixture
+from leacl.teachers.alp_gmm import check_gmm_hyperparameters
+from leacl.teachers.base import Task, Teacher
+from leacl.teachers.space import TaskSpace
+
+
+class CovarGMMTeacher(Teacher):
+    """Samples GMM components whose performance rises with time.
+
+    :param fit_rate: episodes between refits, also the fitted window. Default 150 (acl.md's
+        proposed leacl default; TMA Class 250, Bench 150).
+    :param random_task_ratio: share of uniform draws. Default 0.1 (TMA Bench; Class 0.2).
+    :param potential_ks: candidate component counts. Default 2..10 (TMA Class; Bench 2..14).
+    :param absolute_lp: use ``|cov(time, performance)|`` instead of its positive part. Default
+        False (TMA Class; the original method uses signed progress).
+    """
+
+    name = "covar-gmm"
+    description = "GMM over (task, time, performance) (Moulin-Frier et al. 2014): sample " \
+                  "where performance improves."
+
+    def __init__(self, space: TaskSpace, *, fit_rate: int = 150, random_task_ratio: float = 0.1,
+                 potential_ks: Sequence[int] = tuple(range(2, 11)), absolute_lp: bool = False,
+                 **kwargs: Any) -> None:
+        super().__init__(space, **kwargs)
+        ks = check_gmm_hyperparameters(self.name, fit_rate, random_task_ratio, potential_ks)
+        self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
+                       "potential_ks": ks, "absolute_lp": bool(absolute_lp)}
+        self._batch: list[np.ndarray] = []
+        self._mixture: Mixture | None = None
+        self._sampler: MixtureSampler | None = None
+
+    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
+        if self._sampler is None or self._rng.random() < self.config["random_task_ratio"]:
+            return self._rng.random(self.space.ndim), {}
+        point, component = self._sampler.sample(self._rng)
+        return point, {"component": component}
+
+    def _observe(self, task: Task, performance: float) -> None:
+        fit_rate = self.config["fit_rate"]
+        time = len(self._batch) / fit_rate
+        self._batch.append(np.concatenate([task.unit, [time, performance]]))
+        if len(self._batch) == fit_rate:
+            self._set_mixture(fit_best_mixture(np.array(self._batch), self.config["potential_ks"],
+                                               self._rng))
+            self._batch.clear()
+
+    def _progress(self, mixture: Mixture) -> np.ndarray:
+        covariance = mixture.covariances[:, -2, -1]
+        return np.abs(covariance) if self.config["absolute_lp"] else np.maximum(covariance, 0.0)
+
+    def _set_mixture(self, mixture: Mixture) -> None:
+        self._mixture = mixture
+        self._sampler = MixtureSampler(mixture, self._progress(mixture), self.space.ndim)
+
+    def _metrics(self) -> dict[str, float]:
+        if self._mixture is None:
+            return {"covar_gmm/components": 0.0}
+        return {"covar_gmm/components": float(self._mixture.k),
+                "covar_gmm/max_progress": float(self._progress(self._mixture).max())}
+
+    def _algo_state(self) -> dict[str, Any]:
+        return {"batch": [row.tolist() for row in self._batch],
+                "mixture": None if self._mixture is None else self._mixture.to_plain()}
+
+    def _load_algo_state(self, state: Mapping[str, Any]) -> None:
+        self._batch = [np.asarray(row, dtype=float) for row in state["batch"]]
+        self._mixture, self._sampler = None, None
+        if state["mixture"] is not None:
+            self._set_mixture(Mixture.from_plain(state["mixture"]))

@@ -1,0 +1,216 @@
+"""RIAC, Robust Intelligent Adaptive Curiosity (Baranes & Oudeyer 2009; TMA ``riac.py``).
+
+The unit cube is split recursively into boxes. Each leaf keeps its recent (task, performance)
+pairs in arrival order; its absolute learning progress is
+``|mean(older half) - mean(newer half)|`` of its last ``max_region_size`` results. A leaf that
+grows past ``max_region_size`` tries ``nb_split_attempts`` random axis cuts and keeps the one
+maximising ``n0 * n1 * |ALP0 - ALP1|``, provided both children hold at least
+``max_region_size / 20`` points and span at least ``min_dims_range_ratio`` of the range along
+the cut; if no cut qualifies, its oldest ``discard_ratio`` share of points is dropped.
+
+Sampling (TMA's three modes): 70 % pick a leaf in proportion to its ALP and draw uniformly
+inside it; 20 % uniform over the cube; 10 % pick a leaf by ALP, take its lowest-performing task
+and perturb it with ``N(0, mutation_std)`` noise, clipped to the leaf.
+
+Differences from TeachMyAgent: noise and minimum sizes are in unit coordinates, not raw units
+(acl.md, "Pitfalls"); only leaves are sampled (TMA also samples parent regions by default);
+and the split score really uses the children's sizes (TMA multiplies ``len`` of the two-element
+``[rewards, tasks]`` pairs, a constant 4, so its score reduces to the ALP gap).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from leacl.teachers.base import Task, Teacher
+from leacl.teachers.space import TaskSpace
+
+
+@dataclass
+class _Region:
+    lo: np.ndarray
+    hi: np.ndarray
+    units: list[np.ndarray] = field(default_factory=list)
+    perfs: list[float] = field(default_factory=list)
+    alp: float = 0.0
+
+
+def _alp(perfs: list[float], window: int) -> float:
+    """Absolute progress between the older and newer halves of the last ``window`` results."""
+    if len(perfs) <= 2:
+        return 0.0
+    width = min(len(perfs), window)
+    half = width // 2
+    older = perfs[len(perfs) - width:len(perfs) - half]
+    newer = perfs[len(perfs) - half:]
+    return abs(sum(older) / len(older) - sum(newer) / len(newer))
+
+
+def _alp_batch(members: np.ndarray, perfs: np.ndarray, window: int) -> np.ndarray:
+    """:func:`_alp` of many subsets at once; ``members`` is an (attempts, n) boolean mask."""
+    count = members.sum(axis=1)
+    width = np.minimum(count, window)
+    half = width // 2
+    rank_from_end = np.cumsum(members[:, ::-1], axis=1)[:, ::-1]
+    newer = members & (rank_from_end <= half[:, None])
+    older = members & (rank_from_end <= width[:, None]) & ~newer
+    with np.errstate(invalid="ignore", divide="ignore"):
+        gap = np.abs((older @ perfs) / older.sum(axis=1) - (newer @ perfs) / newer.sum(axis=1))
+    return np.where(count > 2, gap, 0.0)
+
+
+class RIACTeacher(Teacher):
+    """Region splitting on absolute learning progress.
+
+    :param max_region_size: points a leaf holds before it splits. Default 150 (TMA CLI; Class 200).
+    :param nb_split_attempts: random cuts tried per split. Default 75 (TMA CLI; Class 50).
+    :param min_dims_range_ratio: smallest child extent along the cut, as a share of the unit
+        range. Default 0.1 (TMA CLI; Class 1/6).
+    :param discard_ratio: share of oldest points dropped when no cut qualifies. Default 0.25
+        (TMA Class).
+    :param mutation_std: noise of the mutation mode, in unit coordinates. Default 0.1 (TMA uses
+        0.1 in raw units).
+    """
+
+    name = "riac"
+    description = "Robust Intelligent Adaptive Curiosity (Baranes & Oudeyer 2009): split " \
+                  "regions by learning progress."
+
+    def __init__(self, space: TaskSpace, *, max_region_size: int = 150,
+                 nb_split_attempts: int = 75, min_dims_range_ratio: float = 0.1,
+                 discard_ratio: float = 0.25, mutation_std: float = 0.1,
+                 **kwargs: Any) -> None:
+        super().__init__(space, **kwargs)
+        if int(max_region_size) != max_region_size or max_region_size < 20:
+            raise ValueError(f"riac: max_region_size must be an integer >= 20, "
+                             f"got {max_region_size}")
+        if int(nb_split_attempts) != nb_split_attempts or nb_split_attempts < 1:
+            raise ValueError(f"riac: nb_split_attempts must be a positive integer, "
+                             f"got {nb_split_attempts}")
+        if not 0.0 <= min_dims_range_ratio < 0.5:
+            raise ValueError(f"riac: min_dims_range_ratio must lie in [0, 0.5), "
+                             f"got {min_dims_range_ratio}")
+        if not 0.0 < discard_ratio < 1.0:
+            raise ValueError(f"riac: discard_ratio must lie in (0, 1), got {discard_ratio}")
+        if not mutation_std > 0.0:
+            raise ValueError(f"riac: mutation_std must be positive, got {mutation_std}")
+        self.config = {"max_region_size": int(max_region_size),
+                       "nb_split_attempts": int(nb_split_attempts),
+                       "min_dims_range_ratio": min_dims_range_ratio,
+                       "discard_ratio": discard_ratio, "mutation_std": mutation_std}
+        d = space.ndim
+        # Node i is either split (dim, cut, left, right) or a leaf with a region.
+        self._splits: list[tuple[int, float, int, int] | None] = [None]
+        self._regions: dict[int, _Region] = {0: _Region(np.zeros(d), np.ones(d))}
+        self._cumulative: np.ndarray | None = None
+        self._leaf_ids: list[int] = [0]
+
+    def _leaf_of(self, unit: np.ndarray) -> int:
+        node = 0
+        split = self._splits[0]
+        while split is not None:
+            dim, cut, left, right = split
+            node = left if unit[dim] < cut else right
+            split = self._splits[node]
+        return node
+
+    def _pick_leaf(self) -> int:
+        """A leaf chosen in proportion to its ALP (uniformly when no leaf shows progress)."""
+        if self._cumulative is None:
+            alps = np.array([self._regions[i].alp for i in self._leaf_ids])
+            self._cumulative = np.cumsum(alps if alps.sum() > 0.0 else np.ones_like(alps))
+        index = int(np.searchsorted(self._cumulative, self._rng.random() * self._cumulative[-1],
+                                    side="right"))
+        return self._leaf_ids[min(index, len(self._leaf_ids) - 1)]
+
+    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
+        mode = self._rng.random()
+        d = self.space.ndim
+        if 0.1 <= mode < 0.3:
+            return self._rng.random(d), {}
+        leaf = self._pick_leaf()
+        region = self._regions[leaf]
+        if mode < 0.1 and region.perfs:
+            worst = region.units[int(np.argmin(region.perfs))]
+            point = worst + self.config["mutation_std"] * self._rng.standard_normal(d)
+            point = np.minimum(np.maximum(point, region.lo), region.hi)
+            return point, {"region": leaf, "mutated": True}
+        return region.lo + self._rng.random(d) * (region.hi - region.lo), {"region": leaf}
+
+    def _observe(self, task: Task, performance: float) -> None:
+        leaf = self._leaf_of(task.unit)
+        region = self._regions[leaf]
+        region.units.append(task.unit)
+        region.perfs.append(performance)
+        if len(region.perfs) > self.config["max_region_size"]:
+            self._split_or_discard(leaf)
+        else:
+            region.alp = _alp(region.perfs, self.config["max_region_size"])
+        self._cumulative = None
+
+    def _split_or_discard(self, leaf: int) -> None:
+        cfg = self.config
+        region = self._regions[leaf]
+        units, perfs = np.array(region.units), np.array(region.perfs)
+        attempts = cfg["nb_split_attempts"]
+        dims = self._rng.integers(self.space.ndim, size=attempts)
+        cuts = region.lo[dims] + self._rng.random(attempts) * (region.hi[dims] - region.lo[dims])
+        left = (units[:, dims] < cuts).T
+        n_left = left.sum(axis=1)
+        n_right = len(perfs) - n_left
+        min_points = cfg["max_region_size"] / 20
+        ratio = cfg["min_dims_range_ratio"]
+        valid = ((n_left >= min_points) & (n_right >= min_points)
+                 & (cuts - region.lo[dims] >= ratio) & (region.hi[dims] - cuts >= ratio))
+        if not valid.any():
+            drop = int(cfg["max_region_size"] * cfg["discard_ratio"])
+            del region.units[:drop], region.perfs[:drop]
+            region.alp = _alp(region.perfs, cfg["max_region_size"])
+            return
+        window = cfg["max_region_size"]
+        gap = np.abs(_alp_batch(left, perfs, window) - _alp_batch(~left, perfs, window))
+        score = np.where(valid, n_left * n_right * gap, -1.0)
+        best = int(np.argmax(score))
+        dim, cut = int(dims[best]), float(cuts[best])
+        children = []
+        for mask, side in ((left[best], 0), (~left[best], 1)):
+            lo, hi = region.lo.copy(), region.hi.copy()
+            (hi if side == 0 else lo)[dim] = cut
+            child = _Region(lo, hi, [region.units[i] for i in np.flatnonzero(mask)],
+                            [region.perfs[i] for i in np.flatnonzero(mask)])
+            child.alp = _alp(child.perfs, window)
+            children.append(child)
+        left_id, right_id = len(self._splits), len(self._splits) + 1
+        self._splits[leaf] = (dim, cut, left_id, right_id)
+        self._splits += [None, None]
+        del self._regions[leaf]
+        self._regions[left_id], self._regions[right_id] = children
+        position = self._leaf_ids.index(leaf)
+        self._leaf_ids[position:position + 1] = [left_id, right_id]
+
+    def _metrics(self) -> dict[str, float]:
+        alps = [self._regions[i].alp for i in self._leaf_ids]
+        return {"riac/regions": float(len(self._leaf_ids)), "riac/max_alp": float(max(alps))}
+
+    def _algo_state(self) -> dict[str, Any]:
+        return {"splits": [None if s is None else list(s) for s in self._splits],
+                "leaf_ids": list(self._leaf_ids),
+                "regions": [[i, r.lo.tolist(), r.hi.tolist(), [u.tolist() for u in r.units],
+                             list(r.perfs)] for i, r in self._regions.items()]}
+
+    def _load_algo_state(self, state: Mapping[str, Any]) -> None:
+        self._splits = [None if s is None else (int(s[0]), float(s[1]), int(s[2]), int(s[3]))
+                        for s in state["splits"]]
+        self._leaf_ids = [int(i) for i in state["leaf_ids"]]
+        self._regions = {}
+        for i, lo, hi, units, perfs in state["regions"]:
+            region = _Region(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float),
+                             [np.asarray(u, dtype=float) for u in units],
+                             [float(p) for p in perfs])
+            region.alp = _alp(region.perfs, self.config["max_region_size"])
+            self._regions[int(i)] = region
+        self._cumulative = None
