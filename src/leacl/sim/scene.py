@@ -217,10 +217,6 @@ class Scene:
         self.control_env.close()
 
 
-def _name(model: mujoco.MjModel, kind: mujoco.mjtObj, idx: int) -> str:
-    return mujoco.mj_id2name(model, kind, idx) or ""
-
-
 def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     idx = mujoco.mj_name2id(model, kind, name)
     if idx < 0:
@@ -293,8 +289,7 @@ def _build_index(problem: Any, model: mujoco.MjModel) -> SceneIndex:
     return SceneIndex(
         bddl_path=Path(problem.bddl_file_name),
         problem_name=str(parsed["problem_name"]),
-        language=str(parsed["language_instruction"] if "language_instruction" in parsed
-                     else " ".join(parsed.get("language", []))),
+        language=" ".join(parsed["language_instruction"]),
         nq=model.nq, nv=model.nv, nu=model.nu,
         timestep=float(model.opt.timestep), n_substeps=n_substeps,
         arm_joint_names=arm_names,

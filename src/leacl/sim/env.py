@@ -1,0 +1,211 @@
+"""``leacl/LIBERO-v0``: a Gymnasium env over a fast LIBERO :class:`~leacl.sim.scene.Scene`.
+
+Physics and control are stock LIBERO (robosuite 1.4 OSC_POSE, 20 Hz, 25 × 2 ms substeps); what
+differs is speed (one forward pass per substep, soft resets) and the observation (one flat float32
+vector, see :mod:`leacl.sim.observation`). Reward is sparse: 1 on success, which terminates.
+
+Version history:
+    v0: initial version.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from leacl.sim import state
+from leacl.sim.observation import ObservationLayout, fill_observation
+from leacl.sim.scene import Scene, load_init_states
+
+GoalFn = Callable[[Scene], bool]
+"""Success test on the current scene state; the predicates engineer provides fast ones."""
+
+RESET_OPTIONS = frozenset({"sim_state", "instance", "goal_fn", "goal_encoding"})
+
+
+def stock_goal(scene: Scene) -> bool:
+    """LIBERO's own goal, through the stock problem's predicate functions (correct but slow)."""
+    return scene.check_goal()
+
+
+class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
+    """One LIBERO task as a Gymnasium env.
+
+    :param bddl: BDDL path, path under LIBERO's ``bddl_files/``, or a benchmark key (``drawer``).
+    :param horizon: steps before ``truncated`` (LIBERO's default is 1000).
+    :param goal_dim: width of the ``goal`` observation slot the trainer fills
+        (:meth:`set_goal_encoding` or ``options["goal_encoding"]``); 0 means no slot.
+    :param goal_fn: success test ``goal_fn(scene) -> bool``; default :func:`stock_goal`.
+    :param observed_bodies: bodies whose pose relative to the end effector is observed; default
+        the BDDL ``obj_of_interest`` (see :func:`~leacl.sim.observation.default_observed_bodies`).
+    :param use_init_states: start episodes from LIBERO's shipped initial states (drawn with
+        ``self.np_random``); if False, or if the task has none, from the state at build time.
+    :param render_mode: ``None`` or ``"rgb_array"`` (offscreen, see :mod:`leacl.sim.render`).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+
+    def __init__(
+        self,
+        bddl: str | Path,
+        horizon: int = 1000,
+        goal_dim: int = 0,
+        goal_fn: GoalFn | None = None,
+        observed_bodies: Sequence[str] | None = None,
+        use_init_states: bool = True,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (256, 256),
+        camera: str = "agentview",
+    ):
+        if horizon < 1:
+            raise ValueError(f"horizon must be >= 1, got {horizon}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.scene = Scene.build(bddl)
+        self.horizon = horizon
+        self.render_mode = render_mode
+        self._render_size = render_size
+        self._camera = camera
+        self._renderer: Any = None
+        self.default_goal_fn: GoalFn = goal_fn or stock_goal
+        self.goal_fn: GoalFn = self.default_goal_fn
+        self._obs_layout = ObservationLayout(self.scene.index, observed_bodies, goal_dim)
+        self.layout: dict[str, slice] = dict(self._obs_layout.slices)
+        self._obs = np.zeros(self._obs_layout.size, dtype=np.float32)
+        self._goal_encoding = np.zeros(goal_dim, dtype=np.float32)
+        self._build_state = state.get_flat_state(self.scene)
+        self.init_states = self._load_init_states() if use_init_states else None
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(
+            -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
+        )
+        self._warnings = self.scene.data.warning
+        self._steps = 0
+
+    # ----------------------------------------------------------------------------- gym API
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Soft reset (state writes + ``mj_forward``; no XML reload).
+
+        ``options`` (all optional):
+            ``sim_state``: flat LIBERO state ``[time, qpos, qvel]`` to start from.
+            ``instance``: a task instance (goal formula + init overrides); see
+            :meth:`_apply_instance`.
+            ``goal_fn``: success test for this episode (else the constructor's).
+            ``goal_encoding``: values for the ``goal`` observation slot.
+        """
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - RESET_OPTIONS
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
+        self.goal_fn = options.get("goal_fn") or self.default_goal_fn
+        flat = options.get("sim_state")
+        if flat is None:
+            flat = self._draw_init_state()
+        state.soft_reset(self.scene, flat)
+        if options.get("instance") is not None:
+            self._apply_instance(options["instance"])
+        if "goal_encoding" in options:
+            self.set_goal_encoding(options["goal_encoding"])
+        self._steps = 0
+        return self._observe(), {"is_success": bool(self.goal_fn(self.scene))}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (7,):
+            raise ValueError(f"action must have shape (7,), got {action.shape}")
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action contains NaN or inf: {action}")
+        warnings_before = self._warning_count()
+        self.scene.step(action)
+        self._steps += 1
+        obs = self._observe()
+        if self._warning_count() > warnings_before or not np.all(np.isfinite(obs)):
+            # MuJoCo reset the data itself (bad qpos/qvel/qacc) or the state diverged: end the
+            # episode without reward; the next reset() restores a clean state.
+            return obs, 0.0, False, True, {"is_success": False, "sim_unstable": True}
+        success = bool(self.goal_fn(self.scene))
+        truncated = self._steps >= self.horizon and not success
+        return obs, float(success), success, truncated, {"is_success": success, "sim_unstable": False}
+
+    def render(self) -> np.ndarray | None:
+        """An RGB frame of ``camera`` (only with ``render_mode="rgb_array"``; never per step)."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from leacl.sim.render import FrameRenderer
+
+            self._renderer = FrameRenderer(self.scene.model, *self._render_size)
+        return self._renderer.render(self.scene.data, self._camera)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------------- extensions
+    def set_goal_encoding(self, values: np.ndarray) -> None:
+        """Fill the ``goal`` observation slot (kept until changed; width ``goal_dim``)."""
+        values = np.asarray(values, dtype=np.float32).reshape(-1)
+        if values.shape != self._goal_encoding.shape:
+            raise ValueError(
+                f"goal encoding must have {self._goal_encoding.size} values, got {values.size}"
+            )
+        self._goal_encoding[:] = values
+
+    def set_goal_fn(self, goal_fn: GoalFn | None) -> None:
+        """Replace the default success test (``None`` restores :func:`stock_goal`)."""
+        self.default_goal_fn = goal_fn or stock_goal
+        self.goal_fn = self.default_goal_fn
+
+    def get_sim_state(self) -> np.ndarray:
+        """Flat ``[time, qpos, qvel]`` of the current state (e.g. to start a later episode)."""
+        return state.get_flat_state(self.scene)
+
+    def _apply_instance(self, instance: Any) -> None:
+        """Hook for task instances (``options["instance"]``), filled by the task-instance work.
+
+        Contract: called after the base state has been restored and committed. An instance must
+        (1) apply its init overrides with the setters of :mod:`leacl.sim.state`
+        (``set_object_pose``, ``set_articulation``, ``set_fixture_pose``, ``set_robot_joints``)
+        followed by ``state.commit(self.scene)``, and (2) set ``self.goal_fn`` to the compiled
+        goal formula. Until then, passing an instance is an error rather than silently ignored.
+        """
+        raise NotImplementedError(
+            "reset(options={'instance': ...}) is not implemented yet: task instances (goal formula "
+            "+ init overrides) are added on top of leacl.sim.state by the samplers/predicates work"
+        )
+
+    # --------------------------------------------------------------------------- internals
+    def _observe(self) -> np.ndarray:
+        d, lay = self.scene.data, self._obs_layout
+        fill_observation(self._obs, d.qpos, d.qvel, d.xquat, d.xpos, d.site_xpos, lay.ids,
+                         lay.n_bodies)
+        self._obs[lay.goal_slice] = self._goal_encoding
+        return self._obs.copy()
+
+    def _warning_count(self) -> int:
+        return sum(w.number for w in self._warnings)
+
+    def _load_init_states(self) -> np.ndarray | None:
+        try:
+            states = load_init_states(self.scene.index.bddl_path)
+        except FileNotFoundError:
+            return None
+        if states.ndim != 2 or states.shape[1] != self.scene.index.state_size:
+            raise ValueError(
+                f"LIBERO init states for {self.scene.index.bddl_path.name} have shape "
+                f"{states.shape}, expected (n, {self.scene.index.state_size})"
+            )
+        return states
+
+    def _draw_init_state(self) -> np.ndarray:
+        if self.init_states is None or len(self.init_states) == 0:
+            return self._build_state
+        return self.init_states[int(self.np_random.integers(len(self.init_states)))]
