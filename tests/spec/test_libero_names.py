@@ -1,0 +1,62 @@
+"""Our static copies of LIBERO's names and thresholds match the installed LIBERO."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from leacl.libero_setup import prepare_libero
+from leacl.spec.libero_names import OBJECT_CATEGORIES, PROBLEM_CLASSES
+from leacl.spec.vocabulary import ARTICULATIONS, VIRTUAL_SITES
+
+
+@pytest.fixture(scope="module")
+def libero_objects():
+    prepare_libero()
+    from libero.libero.envs.objects import get_object_dict
+
+    return get_object_dict()
+
+
+def test_object_categories_match_registry(libero_objects):
+    assert tuple(sorted(libero_objects)) == OBJECT_CATEGORIES
+
+
+def test_problem_classes_match_registry():
+    prepare_libero()
+    import libero.libero.envs.problems  # noqa: F401  (registers the classes)
+    from libero.libero.envs.bddl_base_domain import TASK_MAPPING
+
+    assert tuple(sorted(TASK_MAPPING)) == PROBLEM_CLASSES
+
+
+def test_articulation_thresholds_match_libero(libero_objects):
+    for category, art in ARTICULATIONS.items():
+        obj = libero_objects[category](name=f"{category}_1")
+        props = obj.object_properties["articulation"]
+        if art.mode == "open_close":
+            active, rest = props["default_open_ranges"], props["default_close_ranges"]
+        else:
+            active, rest = props["default_turnon_ranges"], props["default_turnoff_ranges"]
+        assert tuple(active) == art.active_range and tuple(rest) == art.rest_range, category
+
+
+def test_every_articulated_libero_category_is_listed(libero_objects):
+    from libero.libero.envs.objects.articulated_objects import ArticulatedObject
+
+    for category, cls in libero_objects.items():
+        if not issubclass(cls, ArticulatedObject):
+            continue
+        props = cls(name=f"{category}_1").object_properties["articulation"]
+        has_ranges = props.get("default_open_ranges") or props.get("default_turnon_ranges")
+        assert bool(has_ranges) == (category in ARTICULATIONS), category
+
+
+def test_virtual_site_bodies_exist_in_the_assets(libero_objects):
+    for site in VIRTUAL_SITES:
+        obj = libero_objects[site.category](name=f"{site.category}_1")
+        tree = ET.parse(Path(obj.file))
+        bodies = {b.get("name") for b in tree.iter("body")}
+        assert site.body in bodies, (site.category, site.body)
