@@ -37,7 +37,8 @@ def test_explicit_arguments_beat_the_environment_and_none_means_not_given():
 def test_defaults_with_empty_environment():
     config = LLMConfig.from_env({})
     assert not config.is_configured
-    assert (config.temperature, config.seed, config.timeout_s, config.max_retries) == (0.0, 0, 60, 5)
+    assert (config.temperature, config.seed) == (0.0, 0)
+    assert (config.timeout_s, config.max_retries) == (60, 5)
     assert config.cache_dir == Path("~/.cache/leacl/llm").expanduser()
     assert config.cache_mode == "use"
 

@@ -1,4 +1,4 @@
-"""One JSON line per LLM call in a run's `llm_calls.jsonl`: what was asked, what it cost, how it went.
+"""One JSON line per LLM call in a run's `llm_calls.jsonl`: what was asked, its cost, its outcome.
 
 A run's LLM behaviour (retries, cache hits, failures, spend) must be auditable afterwards without
 re-running it. Each record is written with a single `write` and flushed, so concurrent clients

@@ -1,4 +1,4 @@
-"""The one door to a language model: ask for a JSON object matching a schema, get it or a typed error.
+"""The one door to a language model: ask for a schema-valid JSON object, get it or a typed error.
 
 Prompt code (decomposition, PDDL, meta-tasks) calls `LLMClient.complete_json` and never sees HTTP.
 Behind it: any OpenAI-compatible server (OpenAI, vLLM, Ollama, llama.cpp) through the official
@@ -34,7 +34,12 @@ from leacl.author.llm.errors import (
     LLMRequestError,
     LLMUnavailableError,
 )
-from leacl.author.llm.jsonout import JSONExtractionError, check_schema, extract_json_object, validate
+from leacl.author.llm.jsonout import (
+    JSONExtractionError,
+    check_schema,
+    extract_json_object,
+    validate,
+)
 from leacl.author.llm.pricing import PRICES_PER_MTOK, estimate_cost_usd
 from leacl.author.llm.retry import backoff_delay, retry_after_s
 
@@ -44,7 +49,7 @@ Message = Mapping[str, str]
 """A chat message: `{"role": "system" | "user" | "assistant", "content": "..."}`."""
 
 FORMAT_KINDS = ("json_schema", "json_object", "prompt")
-"""Ways to ask for JSON, strongest first; a client moves down this list when a server refuses one."""
+"""Ways to ask for JSON, strongest first; a client steps down when a server refuses one."""
 
 _REQUESTED_FORMAT = FORMAT_KINDS[0]
 _NO_KEY = "no-key"
@@ -73,9 +78,12 @@ class LLMResult:
 
 
 @dataclass
-class _RoundStats:
-    """What one model call (one round, all its HTTP attempts) did, for the call log."""
+class _Round:
+    """One model call (all its HTTP attempts) of a `complete_json`, as the call log records it."""
 
+    index: int
+    conversation: list[dict[str, str]]
+    started: float
     attempts: int = 0
     response_format: str | None = None
     usage: Usage = field(default_factory=Usage)
@@ -160,7 +168,7 @@ class LLMClient:
         :param schema: JSON Schema of the answer (subset in `jsonout.SUPPORTED_KEYWORDS`).
         :param schema_name: short identifier sent to the server (letters, digits, `_`, `-`).
         :param purpose: what the call is for (e.g. `"decompose:T3"`); appears in logs and errors.
-        :param repair_rounds: how many times to re-ask, quoting the problem, after an unusable answer.
+        :param repair_rounds: re-asks, quoting the problem, allowed after an unusable answer.
         :raises LLMOutputError: the answer is still unusable after `repair_rounds` re-asks.
         :raises CacheMissError: replay mode and the answer is not cached.
         :raises LLMAuthError, LLMNotFoundError, LLMRequestError: the server refused the request.
@@ -177,40 +185,38 @@ class LLMClient:
                         schema_name=schema_name, schema=schema, response_format=_REQUESTED_FORMAT)
 
         if self.config.cache_mode != "refresh":
-            started = self._clock()
+            lookup = _Round(0, conversation, self._clock())
             entry = self.cache.get(key)
             if entry is not None:
-                self._log(purpose, key, conversation, 0, started, _RoundStats(), "cache_hit")
+                self._log(purpose, key, lookup, "cache_hit")
                 return _result(entry, cached=True)
             if self.config.cache_mode == "replay":
                 miss = CacheMissError(key, purpose, str(self.cache.root))
-                self._log(purpose, key, conversation, 0, started, _RoundStats(), "cache_miss", miss)
+                self._log(purpose, key, lookup, "cache_miss", miss)
                 raise miss
 
         total = Usage()
-        round_index = 0
+        round_ = _Round(0, conversation, self._clock())
         while True:
-            stats = _RoundStats()
-            started = self._clock()
             try:
-                text = self._call(conversation, schema, schema_name, purpose, stats)
-                data = _parse(text, stats.finish_reason, schema, purpose)
+                text = self._call(round_, schema, schema_name, purpose)
+                data = _parse(text, round_.finish_reason, schema, purpose)
             except LLMOutputError as err:
-                total += stats.usage
-                self._log(purpose, key, conversation, round_index, started, stats, "output_error", err)
-                if round_index >= repair_rounds:
+                total += round_.usage
+                self._log(purpose, key, round_, "output_error", err)
+                if round_.index >= repair_rounds:
                     raise
-                conversation = [*conversation, *_repair_messages(err, schema_name)]
-                round_index += 1
+                repaired = [*round_.conversation, *_repair_messages(err, schema_name)]
+                round_ = _Round(round_.index + 1, repaired, self._clock())
                 continue
             except LLMError as err:
-                self._log(purpose, key, conversation, round_index, started, stats, _outcome(err), err)
+                self._log(purpose, key, round_, _outcome(err), err)
                 raise
-            total += stats.usage
+            total += round_.usage
             entry = CacheEntry(key=key, model=self._model, purpose=purpose, text=text, data=data,
-                               usage=total, response_format_used=stats.response_format or "")
+                               usage=total, response_format_used=round_.response_format or "")
             self.cache.put(entry)
-            self._log(purpose, key, conversation, round_index, started, stats, "ok")
+            self._log(purpose, key, round_, "ok")
             # Hand back what a later cache hit will hand back, down to the JSON round trip.
             return _result(CacheEntry.from_json(entry.to_json()), cached=False)
 
@@ -227,18 +233,18 @@ class LLMClient:
             raise LLMConfigError(f"no endpoint configured ({ENV_BASE_URL} is unset)")
         return self._openai
 
-    def _call(self, conversation: list[dict[str, str]], schema: Mapping[str, Any],
-              schema_name: str, purpose: str, stats: _RoundStats) -> str:
-        """One round: send, retrying transient failures and stepping down format kinds."""
+    def _call(self, round_: _Round, schema: Mapping[str, Any], schema_name: str,
+              purpose: str) -> str:
+        """Send one round, retrying transient failures and stepping down format kinds."""
         client = self._require_openai()
         retries = 0
         while True:
             kind = self.response_format
-            stats.attempts += 1
-            stats.response_format = kind
+            round_.attempts += 1
+            round_.response_format = kind
             try:
                 completion = client.chat.completions.create(
-                    **self._request(conversation, schema, schema_name, kind))
+                    **self._request(round_.conversation, schema, schema_name, kind))
             except (openai.BadRequestError, openai.UnprocessableEntityError) as err:
                 if _rejects_response_format(err) and self._format_index + 1 < len(FORMAT_KINDS):
                     self._format_index += 1
@@ -253,15 +259,17 @@ class LLMClient:
             except (openai.APIStatusError, openai.APIConnectionError) as err:
                 if not _is_transient(err):
                     status = getattr(err, "status_code", None)
-                    hint = ("; the account's quota is exhausted, so retrying cannot help: check "
-                            "its plan and billing") if getattr(err, "code", None) == "insufficient_quota" else ""
-                    raise LLMRequestError(self._describe(err, purpose) + hint, status=status) from err
+                    quota = getattr(err, "code", None) == "insufficient_quota"
+                    hint = ("; the account's quota is exhausted, so retrying cannot help: "
+                            "check its plan and billing") if quota else ""
+                    message = self._describe(err, purpose) + hint
+                    raise LLMRequestError(message, status=status) from err
                 if retries >= self.config.max_retries:
                     raise LLMUnavailableError(
-                        f"{self._describe(err, purpose)}; gave up after {stats.attempts} attempts "
+                        f"{self._describe(err, purpose)}; gave up after {round_.attempts} attempts "
                         f"(max_retries={self.config.max_retries}). The server may be overloaded "
                         "or down: try later, or raise max_retries / timeout_s",
-                        attempts=stats.attempts,
+                        attempts=round_.attempts,
                     ) from err
                 headers = err.response.headers if isinstance(err, openai.APIStatusError) else {}
                 requested = retry_after_s(headers)
@@ -273,7 +281,7 @@ class LLMClient:
                 continue
             except openai.APIError as err:
                 raise LLMRequestError(self._describe(err, purpose)) from err
-            return _unpack(completion, stats, purpose)
+            return _unpack(completion, round_, purpose)
 
     def _request(self, conversation: list[dict[str, str]], schema: Mapping[str, Any],
                  schema_name: str, kind: str) -> dict[str, Any]:
@@ -295,7 +303,8 @@ class LLMClient:
     def _describe(self, err: openai.APIError, purpose: str) -> str:
         status = getattr(err, "status_code", None)
         what = f"HTTP {status}" if status is not None else type(err).__name__
-        return f"LLM call {purpose!r} to {self.config.base_url} ({self._model}): {what}: {err.message}"
+        where = f"{self.config.base_url} ({self._model})"
+        return f"LLM call {purpose!r} to {where}: {what}: {err.message}"
 
     def _auth_message(self, err: openai.APIStatusError) -> str:
         if err.status_code == 403:
@@ -320,28 +329,27 @@ class LLMClient:
         return (f"{base} The server lists this model, so check that {ENV_BASE_URL} points at its "
                 "OpenAI-compatible API root.")
 
-    def _log(self, purpose: str, key: str, conversation: list[dict[str, str]], round_index: int,
-             started: float, stats: _RoundStats, outcome: Outcome,
+    def _log(self, purpose: str, key: str, round_: _Round, outcome: Outcome,
              error: LLMError | None = None) -> None:
         if self._call_log is None:
             return
         live = outcome not in ("cache_hit", "cache_miss")
-        usage = stats.usage
+        usage = round_.usage
         self._call_log.append(CallRecord(
             timestamp=datetime.now(timezone.utc).isoformat(timespec="milliseconds"),
             purpose=purpose,
             model=self._model,
             cache_key=key,
-            prompt_hash=sha256_hex(conversation),
-            round=round_index,
-            latency_s=round(self._clock() - started, 6),
+            prompt_hash=sha256_hex(round_.conversation),
+            round=round_.index,
+            latency_s=round(self._clock() - round_.started, 6),
             prompt_tokens=usage.prompt_tokens,
             completion_tokens=usage.completion_tokens,
             cost_usd=estimate_cost_usd(self._model, usage.prompt_tokens, usage.completion_tokens,
                                        self._prices) if live else 0.0,
             cache_hit=outcome == "cache_hit",
-            attempts=stats.attempts,
-            response_format=stats.response_format,
+            attempts=round_.attempts,
+            response_format=round_.response_format,
             outcome=outcome,
             error=None if error is None else str(error).splitlines()[0],
         ))
@@ -351,7 +359,8 @@ def _normalise(messages: Sequence[Message]) -> list[dict[str, str]]:
     conversation = []
     for index, message in enumerate(messages):
         if not isinstance(message.get("role"), str) or not isinstance(message.get("content"), str):
-            raise ValueError(f"messages[{index}] needs string 'role' and 'content', got {message!r}")
+            raise ValueError(
+                f"messages[{index}] needs string 'role' and 'content', got {message!r}")
         conversation.append(dict(message))
     if not conversation:
         raise ValueError("messages is empty")
@@ -369,14 +378,14 @@ def _with_format_instructions(conversation: list[dict[str, str]], schema: Mappin
     return [{"role": "system", "content": instructions}, *conversation]
 
 
-def _unpack(completion: Any, stats: _RoundStats, purpose: str) -> str:
+def _unpack(completion: Any, round_: _Round, purpose: str) -> str:
     if completion.usage is not None:
-        stats.usage = Usage(completion.usage.prompt_tokens or 0,
+        round_.usage = Usage(completion.usage.prompt_tokens or 0,
                             completion.usage.completion_tokens or 0)
     if not completion.choices:
         raise LLMOutputError("the server returned no choices", raw_text="", purpose=purpose)
     choice = completion.choices[0]
-    stats.finish_reason = choice.finish_reason
+    round_.finish_reason = choice.finish_reason
     content = choice.message.content
     if content is None:
         refusal = getattr(choice.message, "refusal", None)

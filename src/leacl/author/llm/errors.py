@@ -33,7 +33,7 @@ class LLMNotFoundError(LLMRequestError):
 
 
 class LLMUnavailableError(LLMError):
-    """The server kept failing transiently (429, 5xx, timeouts, connection errors) past the retry budget."""
+    """Transient failures (429, 5xx, timeouts, connection errors) outlasted the retry budget."""
 
     def __init__(self, message: str, *, attempts: int) -> None:
         super().__init__(message)
@@ -49,7 +49,8 @@ class LLMOutputError(LLMError):
 
     def __init__(self, reason: str, *, raw_text: str, purpose: str) -> None:
         preview = raw_text if len(raw_text) <= 400 else raw_text[:400] + "..."
-        super().__init__(f"unusable LLM answer for {purpose!r}: {reason}\n--- raw reply ---\n{preview}")
+        super().__init__(
+            f"unusable LLM answer for {purpose!r}: {reason}\n--- raw reply ---\n{preview}")
         self.reason = reason
         self.raw_text = raw_text
         self.purpose = purpose

@@ -78,14 +78,15 @@ def check_schema(schema: Mapping[str, Any], path: str = "#") -> None:
             f"supported: {', '.join(sorted(SUPPORTED_KEYWORDS - ANNOTATION_KEYWORDS))}"
         )
     declared = schema.get("type", [])
-    bad_types = sorted(set([declared] if isinstance(declared, str) else declared) - set(_TYPE_CHECKS))
+    named = {declared} if isinstance(declared, str) else set(declared)
+    bad_types = sorted(named - set(_TYPE_CHECKS))
     if bad_types:
         raise ValueError(
             f"schema at {path} has unknown type(s) {', '.join(bad_types)}; "
             f"JSON Schema types are {', '.join(sorted(_TYPE_CHECKS))}"
         )
     if "items" in schema and not isinstance(schema["items"], Mapping):
-        raise ValueError(f"schema at {path}: 'items' must be a single schema (tuple form unsupported)")
+        raise ValueError(f"schema at {path}: 'items' must be one schema (tuple form unsupported)")
     for name, sub in schema.get("properties", {}).items():
         check_schema(sub, f"{path}/properties/{name}")
     for key in ("items", "additionalProperties"):
@@ -108,7 +109,8 @@ def validate(instance: Any, schema: Mapping[str, Any], path: str = "$") -> list[
     if _TYPE_CHECKS["number"](instance):
         problems.extend(_check_bounds(instance, schema, path))
     if isinstance(instance, str):
-        problems.extend(_check_length(len(instance), schema, path, "minLength", "maxLength", "characters"))
+        problems.extend(
+            _check_length(len(instance), schema, path, "minLength", "maxLength", "characters"))
     if isinstance(instance, list):
         problems.extend(_check_length(len(instance), schema, path, "minItems", "maxItems", "items"))
         if isinstance(schema.get("items"), Mapping):
@@ -128,7 +130,8 @@ def _check_object(instance: dict[str, Any], schema: Mapping[str, Any], path: str
         if name in properties:
             problems.extend(validate(value, properties[name], f"{path}.{name}"))
         elif extra_schema is False:
-            problems.append(f"{path}: unexpected property {name!r} (allowed: {', '.join(properties)})")
+            allowed = ", ".join(properties) or "none"
+            problems.append(f"{path}: unexpected property {name!r} (allowed: {allowed})")
         elif isinstance(extra_schema, Mapping):
             problems.extend(validate(value, extra_schema, f"{path}.{name}"))
     return problems

@@ -18,7 +18,7 @@ MAX_RETRY_AFTER_S = 300.0
 
 
 def backoff_delay(retry_index: int, rng: random.Random) -> float:
-    """Delay before retry number `retry_index` (0-based): 1, 2, 4, ... s, capped, times U(0.5, 1)."""
+    """Delay before retry `retry_index` (0-based): 1, 2, 4, ... s up to a cap, times U(0.5, 1)."""
     ceiling = min(MAX_DELAY_S, BASE_DELAY_S * 2.0**retry_index)
     return ceiling * (0.5 + 0.5 * rng.random())
 
