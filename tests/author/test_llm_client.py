@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from leacl.author.llm import LLMOutputError, LLMRequestError
+from leacl.author.llm import LLMOutputError, LLMRequestError, with_feedback
 
 from .openai_server import Reply, Status, response_format_rejected
 from .samples import ANSWER, MESSAGES, SCHEMA, SCHEMA_NAME
@@ -166,3 +166,18 @@ def test_bad_schema_name_and_messages_are_refused(make_client):
         client.complete_json(MESSAGES, SCHEMA, "sub tasks!", purpose="test")
     with pytest.raises(ValueError, match="messages\\[0\\]"):
         client.complete_json([{"role": "user"}], SCHEMA, SCHEMA_NAME, purpose="test")
+
+
+def test_caller_feedback_reaches_the_server_in_the_next_request(openai_server, make_client):
+    revised = {**ANSWER, "k": 2, "subtasks": ANSWER["subtasks"][1:]}
+    openai_server.script(ANSWER, revised)
+    client = make_client()
+    first = ask(client)
+    diagnostics = "<input>:3:7: error[unknown-predicate]: 'Inside' is not a predicate"
+    followup = with_feedback(MESSAGES, first.text, diagnostics)
+    second = client.complete_json(followup, SCHEMA, SCHEMA_NAME, purpose="reflect")
+
+    assert second.data == revised
+    sent = openai_server.chat_requests[1]["messages"]
+    assert sent[-2:] == [{"role": "assistant", "content": first.text},
+                         {"role": "user", "content": diagnostics}]

@@ -31,6 +31,11 @@ def test_fenced_and_indented_objects_are_found(obj):
     assert extract_json_object(f"```json\n{json.dumps(obj, indent=2)}\n```") == obj
 
 
+def test_only_a_leading_reasoning_block_is_skipped():
+    assert extract_json_object('<think>try {"k": 0}</think>\n{"k": 3}') == {"k": 3}
+    assert extract_json_object('{"note": "<think>x</think>"}') == {"note": "<think>x</think>"}
+
+
 def test_prose_braces_that_are_not_json_are_skipped():
     assert extract_json_object('Use {curly} braces: {"a": 1}') == {"a": 1}
 

@@ -7,11 +7,14 @@ Typical use::
         result = llm.complete_json(messages, schema, "subtasks", purpose="decompose:T3",
                                    repair_rounds=1)
         result.data  # validated against `schema`
+        # reflection: quote the validator's findings back and ask again
+        revised = llm.complete_json(with_feedback(messages, result.text, diagnostics), schema,
+                                    "subtasks", purpose="decompose:T3:reflect")
 """
 
 from leacl.author.llm.cache import Usage
 from leacl.author.llm.calllog import CallRecord, read_call_log
-from leacl.author.llm.client import LLMClient, LLMResult, Message
+from leacl.author.llm.client import LLMClient, LLMResult, Message, with_feedback
 from leacl.author.llm.config import CacheMode, LLMConfig
 from leacl.author.llm.errors import (
     CacheMissError,
@@ -44,4 +47,5 @@ __all__ = [
     "extract_json_object",
     "read_call_log",
     "validate",
+    "with_feedback",
 ]

@@ -206,7 +206,7 @@ class LLMClient:
                 self._log(purpose, key, round_, "output_error", err)
                 if round_.index >= repair_rounds:
                     raise
-                repaired = [*round_.conversation, *_repair_messages(err, schema_name)]
+                repaired = _repair_messages(round_.conversation, err, schema_name)
                 round_ = _Round(round_.index + 1, repaired, self._clock())
                 continue
             except LLMError as err:
@@ -410,13 +410,23 @@ def _parse(text: str, finish_reason: str | None, schema: Mapping[str, Any],
     return data
 
 
-def _repair_messages(err: LLMOutputError, schema_name: str) -> list[dict[str, str]]:
-    return [
-        {"role": "assistant", "content": err.raw_text},
-        {"role": "user", "content": (
-            f"Your previous reply could not be used: {err.reason}. Reply again with only one JSON "
-            f"object that conforms to the {schema_name} schema, with these problems fixed.")},
-    ]
+def with_feedback(messages: Sequence[Message], reply_text: str,
+                  feedback: str) -> list[dict[str, str]]:
+    """The conversation continued with the model's reply and our critique of it.
+
+    This is the reflection step: pass the result to `complete_json` again to get a revised
+    answer. `reply_text` is `LLMResult.text` (or `LLMOutputError.raw_text`); `feedback` is, for
+    example, the spec validator's formatted diagnostics.
+    """
+    return [*_normalise(messages), {"role": "assistant", "content": reply_text},
+            {"role": "user", "content": feedback}]
+
+
+def _repair_messages(conversation: list[dict[str, str]], err: LLMOutputError,
+                     schema_name: str) -> list[dict[str, str]]:
+    return with_feedback(conversation, err.raw_text, (
+        f"Your previous reply could not be used: {err.reason}. Reply again with only one JSON "
+        f"object that conforms to the {schema_name} schema, with these problems fixed."))
 
 
 def _rejects_response_format(err: openai.APIStatusError) -> bool:

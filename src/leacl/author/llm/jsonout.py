@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from typing import Any
 
 _DECODER = json.JSONDecoder()
-_THINK_BLOCK = re.compile(r"<think>.*?</think>", re.DOTALL | re.IGNORECASE)
+_LEADING_THINK_BLOCK = re.compile(r"\A\s*<think>.*?</think>", re.DOTALL | re.IGNORECASE)
 
 ANNOTATION_KEYWORDS = frozenset({"$schema", "title", "description", "default", "examples"})
 SUPPORTED_KEYWORDS = frozenset({
@@ -46,10 +46,10 @@ class JSONExtractionError(ValueError):
 def extract_json_object(text: str) -> dict[str, Any]:
     """The first complete JSON object in `text`, ignoring fences, prose and trailing text.
 
-    `<think>...</think>` blocks of reasoning models are skipped, since they often contain
-    draft objects.
+    A leading `<think>...</think>` block (reasoning models) is skipped, since it often holds
+    draft objects; only a leading one, so JSON strings that mention the tag stay intact.
     """
-    cleaned = _THINK_BLOCK.sub("", text)
+    cleaned = _LEADING_THINK_BLOCK.sub("", text, count=1)
     first_error: json.JSONDecodeError | None = None
     start = cleaned.find("{")
     while start != -1:
