@@ -1,0 +1,32 @@
+"""Curriculum plans: the YAML file every curriculum source (team, LLM, offline planner) writes.
+
+`load_plan(path)` validates a plan completely (schema, task-language checks of every ladder
+rung against the target scene) and `instantiate(subtask, params)` turns a parameter vector into
+an `Instance` the simulator accepts. Nothing in a plan is ever executed.
+"""
+
+from leacl.plan.plan import (
+    PLAN_VERSION,
+    Plan,
+    PlanError,
+    Subtask,
+    builtin_plan_for,
+    dump_plan,
+    instantiate,
+    load_plan,
+    plan_from_dict,
+    save_plan,
+)
+
+__all__ = [
+    "PLAN_VERSION",
+    "Plan",
+    "PlanError",
+    "Subtask",
+    "builtin_plan_for",
+    "dump_plan",
+    "instantiate",
+    "load_plan",
+    "plan_from_dict",
+    "save_plan",
+]

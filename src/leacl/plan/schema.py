@@ -1,0 +1,52 @@
+"""The plan file's shape, as pydantic models (strict: unknown keys are errors).
+
+These models check only shape and types; meaning (formulas, names, ladder order) is checked
+in `leacl.plan.plan` where the task language and the target scene are at hand.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ParamSpec(_Strict):
+    """One curriculum parameter: a `?slot` of the subtask's goal or init literals."""
+
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
+    low: float
+    high: float
+    easy: Literal["low", "high"]
+    sets: Literal["goal", "init"] = Field(
+        description="whether the slot is an argument of a goal atom or of an init literal")
+    doc: str = ""
+
+
+class SubtaskSpec(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+    text: str
+    goal: str = Field(description="goal formula in the task language; may hold ?slots")
+    init: list[str] = Field(default_factory=list, description="init literals; may hold ?slots")
+    start: Literal["reset", "previous"] = "reset"
+    horizon: int = Field(gt=0, le=10_000)
+    params: list[ParamSpec] = Field(default_factory=list)
+    ladder: list[dict[str, float]] = Field(
+        default_factory=list, description="parameter vectors ordered easiest to the target")
+
+
+class TargetSpec(_Strict):
+    bddl: str = Field(description="catalogue key (suite/file.bddl) or a path to a BDDL file")
+    language: str = ""
+    goal: str | None = Field(default=None, description="defaults to the BDDL file's goal")
+
+
+class PlanSpec(_Strict):
+    version: int
+    author: str = "team"
+    target: TargetSpec
+    subtasks: list[SubtaskSpec] = Field(min_length=1)

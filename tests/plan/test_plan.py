@@ -1,0 +1,127 @@
+"""Plan files: schema round trip, clear errors for bad plans, instantiation."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import yaml
+
+from leacl.plan import (
+    PlanError,
+    builtin_plan_for,
+    dump_plan,
+    instantiate,
+    load_plan,
+    plan_from_dict,
+    save_plan,
+)
+from leacl.spec.model import Atom, Name, Number
+from leacl.spec.validate import validate
+
+DRAWER_KEY = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
+
+
+@pytest.fixture(scope="module")
+def drawer_data() -> dict:
+    path = builtin_plan_for(DRAWER_KEY)
+    assert path is not None, "the team-written drawer plan must ship with the package"
+    return yaml.safe_load(path.read_text())
+
+
+def problems_of(data) -> list[str]:
+    with pytest.raises(PlanError) as err:
+        plan_from_dict(data)
+    return err.value.problems
+
+
+def test_builtin_drawer_plan_loads(drawer_data):
+    plan = plan_from_dict(drawer_data)
+    assert [s.name for s in plan.subtasks] == ["reach_handle", "open_drawer"]
+    assert plan.problem.language == "open the bottom drawer of the cabinet"
+    assert plan.total_horizon == 250
+    assert plan.subtasks[1].spec.start == "previous"
+    assert plan.subtasks[0].space.ndim == 2
+
+
+def test_round_trip_through_yaml(drawer_data, tmp_path):
+    plan = plan_from_dict(drawer_data)
+    path = save_plan(plan, tmp_path / "plan.yaml")
+    again = load_plan(path)
+    assert again.spec == plan.spec
+    assert dump_plan(again) == dump_plan(plan)
+
+
+def test_instantiate_fills_slots(drawer_data):
+    plan = plan_from_dict(drawer_data)
+    inst = instantiate(plan.subtasks[1], {"f": 0.3})
+    assert inst.goal == Atom("Open", (Name("wooden_cabinet_1_bottom_region"), Number(0.3)))
+    assert inst.start == "previous" and inst.label == "open_drawer"
+    target = instantiate(plan.subtasks[0])  # default: the target rung
+    assert dict(target.params) == {"d": 0.0, "r": 1.0}
+    problem = plan.problem.with_goal(target.goal).with_init(target.init)
+    assert validate(problem) == []
+
+
+def test_instantiate_requires_every_param(drawer_data):
+    plan = plan_from_dict(drawer_data)
+    with pytest.raises(KeyError, match="needs values for"):
+        instantiate(plan.subtasks[0], {"d": 0.1})
+
+
+def test_unknown_slot_is_reported(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][1]["goal"] = "(Open wooden_cabinet_1_bottom_region ?g)"
+    found = problems_of(data)
+    assert any("slot ?g is used but not declared" in p for p in found)
+    assert any("'f' sets goal but ?f does not appear" in p for p in found)
+
+
+def test_ladder_outside_bounds(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][1]["ladder"][3] = {"f": 1.7}
+    assert any("subtasks[1].ladder[3].f: 1.7 is outside [0.1, 1]" in p
+               for p in problems_of(data))
+
+
+def test_ladder_must_go_from_easy_to_target(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][1]["ladder"] = [{"f": 0.5}, {"f": 0.2}, {"f": 1.0}]
+    assert any("ladder[1].f: 0.2 is easier" in p for p in problems_of(data))
+
+
+def test_unknown_object_in_a_subtask(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][1]["goal"] = "(Open wooden_cabinet_2_bottom_region ?f)"
+    found = problems_of(data)
+    assert any("unknown name 'wooden_cabinet_2_bottom_region'" in p and
+               "wooden_cabinet_1_bottom_region" in p for p in found)
+
+
+def test_unknown_key_and_bad_types(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][0]["horizn"] = 100
+    data["subtasks"][1]["horizon"] = "long"
+    found = problems_of(data)
+    assert any(p.startswith("subtasks[0].horizn") for p in found)
+    assert any(p.startswith("subtasks[1].horizon") for p in found)
+
+
+def test_wrong_version_and_missing_target(drawer_data):
+    assert "version: expected 1" in problems_of({**drawer_data, "version": 7})[0]
+    data = copy.deepcopy(drawer_data)
+    data["target"]["bddl"] = "libero_90/NOPE.bddl"
+    assert "no LIBERO task or file" in problems_of(data)[0]
+
+
+def test_first_subtask_cannot_start_from_previous(drawer_data):
+    data = copy.deepcopy(drawer_data)
+    data["subtasks"][0]["start"] = "previous"
+    assert any("first subtask has no previous" in p for p in problems_of(data))
+
+
+def test_unreadable_yaml(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("version: [1\n")
+    with pytest.raises(PlanError, match="cannot read YAML"):
+        load_plan(path)
