@@ -83,19 +83,29 @@ def _set_goal(action: np.ndarray, ee_pos: np.ndarray, ee_ori: np.ndarray, state:
 
 
 @numba.njit(cache=True)
-def _cholesky_inplace(a: np.ndarray) -> None:
-    """Lower Cholesky factor of a small SPD matrix, in place (upper triangle left as is)."""
+def _cholesky_inplace(a: np.ndarray) -> bool:
+    """Lower Cholesky factor of a small SPD matrix, in place; False if not numerically SPD.
+
+    A pivot below 1e-15 of the largest diagonal entry is where robosuite's ``pinv`` would start
+    discarding singular values, so the caller falls back to ``pinv`` there.
+    """
     n = a.shape[0]
+    scale = 0.0
+    for j in range(n):
+        scale = max(scale, abs(a[j, j]))
     for j in range(n):
         s = a[j, j]
         for k in range(j):
             s -= a[j, k] * a[j, k]
+        if not s > 1e-15 * scale:
+            return False
         a[j, j] = math.sqrt(s)
         for i in range(j + 1, n):
             s = a[i, j]
             for k in range(j):
                 s -= a[i, k] * a[j, k]
             a[i, j] = s / a[j, j]
+    return True
 
 
 @numba.njit(cache=True)
@@ -117,10 +127,11 @@ def _cholesky_solve(chol: np.ndarray, rhs: np.ndarray) -> None:
 
 @numba.njit(cache=True)
 def _spd_inverse(a: np.ndarray) -> np.ndarray:
-    """Inverse of a small SPD matrix (robosuite uses ``pinv``; identical when well conditioned)."""
+    """Inverse of a small SPD matrix; ``pinv`` (robosuite's choice) when near singular."""
     n = a.shape[0]
     chol = a.copy()
-    _cholesky_inplace(chol)
+    if not _cholesky_inplace(chol):
+        return np.ascontiguousarray(np.linalg.pinv(a))
     inv = np.eye(n)
     _cholesky_solve(chol, inv)
     return inv
@@ -186,9 +197,11 @@ def _osc_substep(
 
     # control_utils.opspace_matrices: X = M^-1 J^T, Lambda^-1 = J X, blocks for pos / ori.
     chol = mass.copy()
-    _cholesky_inplace(chol)
     x = j_full.T.copy()
-    _cholesky_solve(chol, x)
+    if _cholesky_inplace(chol):
+        _cholesky_solve(chol, x)
+    else:
+        x = np.ascontiguousarray(np.dot(np.linalg.inv(mass), j_full.T.copy()))
     lambda_full_inv = np.dot(j_full, x)
     lambda_full = _spd_inverse(lambda_full_inv)
     lambda_pos = _spd_inverse(lambda_full_inv[0:3, 0:3].copy())
