@@ -419,6 +419,9 @@ def _bind(pred: Predicate, args: tuple[Arg, ...]) -> list[tuple[Param, Arg]] | N
     return bound if i == len(args) else None
 
 
+bind_arguments = _bind  # public: the simulator's predicate compiler binds atoms the same way
+
+
 def _fits(param: Param, arg: Arg) -> bool:
     if param.kind is ArgKind.NUMBER:
         return isinstance(arg, (Number, Variable))
