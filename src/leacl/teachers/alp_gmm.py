@@ -9,9 +9,10 @@ component in proportion to its mean ALP and sampling its task marginal; a share
 progress elsewhere can still be discovered.
 
 Differences from TeachMyAgent: the nearest neighbour is searched in unit coordinates, not raw
-ones (acl.md, "Pitfalls"); and ALP values are computed in one vectorised pass at refit time
-rather than one kd-tree query per episode. The result is the same: each episode is compared
-with the episodes that were *reported* before it, within the window.
+ones (acl.md, "Pitfalls"); ALP values are computed in one vectorised pass at refit time rather
+than one kd-tree query per episode (same values: each episode is compared with the episodes
+reported before it, within the window); and the candidate mixtures are fitted together by a
+batched EM (``_gmm.py``) instead of one sklearn model per k.
 """
 
 from __future__ import annotations
@@ -21,26 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers._gmm import Mixture, MixtureSampler, fit_best_mixture
-from leacl.teachers.base import Task, Teacher
+from leacl.teachers._gmm import Mixture, MixtureTeacher, check_gmm_hyperparameters
+from leacl.teachers.base import Task
 from leacl.teachers.space import TaskSpace
 
 
-def check_gmm_hyperparameters(name: str, fit_rate: int, random_task_ratio: float,
-                              potential_ks: Sequence[int]) -> tuple[int, ...]:
-    """Shared validation for the GMM teachers; returns ``potential_ks`` as a tuple."""
-    if int(fit_rate) != fit_rate or fit_rate < 2:
-        raise ValueError(f"{name}: fit_rate must be an integer >= 2, got {fit_rate}")
-    if not 0.0 <= random_task_ratio <= 1.0:
-        raise ValueError(f"{name}: random_task_ratio must lie in [0, 1], got {random_task_ratio}")
-    ks = tuple(int(k) for k in potential_ks)
-    if not ks or min(ks) < 1 or max(ks) > fit_rate:
-        raise ValueError(f"{name}: potential_ks must be non-empty integers in [1, fit_rate], "
-                         f"got {list(potential_ks)}")
-    return ks
-
-
-class ALPGMMTeacher(Teacher):
+class ALPGMMTeacher(MixtureTeacher):
     """Samples where absolute learning progress is high, modelled by a GMM.
 
     :param fit_rate: episodes between refits (and bootstrap length). Default 150 (TMA CLI and
@@ -66,25 +53,22 @@ class ALPGMMTeacher(Teacher):
                              f"got {alp_buffer}")
         self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
                        "potential_ks": ks, "alp_buffer": int(alp_buffer)}
+        self._init_mixtures()
         self._units: list[np.ndarray] = []
         self._perfs: list[float] = []
         self._n_seen = 0
-        self._mixture: Mixture | None = None
-        self._sampler: MixtureSampler | None = None
         self._mean_alp = 0.0
-
-    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
-        if self._sampler is None or self._rng.random() < self.config["random_task_ratio"]:
-            return self._rng.random(self.space.ndim), {}
-        point, component = self._sampler.sample(self._rng)
-        return point, {"component": component}
 
     def _observe(self, task: Task, performance: float) -> None:
         self._units.append(task.unit)
         self._perfs.append(performance)
         self._n_seen += 1
         if self._n_seen % self.config["fit_rate"] == 0:
-            self._refit()
+            alp = self._window_alp()
+            self._fit(np.column_stack([np.array(self._units[-len(alp):]), alp]))
+            self._mean_alp = float(alp.mean())
+            keep = self.config["alp_buffer"]
+            del self._units[:-keep], self._perfs[:-keep]
 
     def _window_alp(self) -> np.ndarray:
         """ALP of the last ``fit_rate`` episodes against their predecessors in the window."""
@@ -102,33 +86,21 @@ class ALPGMMTeacher(Teacher):
         alp[~valid.any(axis=1)] = 0.0  # the very first episode has no predecessor
         return alp
 
-    def _refit(self) -> None:
-        fit_rate = self.config["fit_rate"]
-        alp = self._window_alp()
-        data = np.column_stack([np.array(self._units[-fit_rate:]), alp])
-        self._set_mixture(fit_best_mixture(data, self.config["potential_ks"], self._rng))
-        self._mean_alp = float(alp.mean())
-        keep = self.config["alp_buffer"]
-        del self._units[:-keep], self._perfs[:-keep]
-
-    def _set_mixture(self, mixture: Mixture) -> None:
-        self._mixture = mixture
-        self._sampler = MixtureSampler(mixture, mixture.means[:, -1], self.space.ndim)
+    def _scores(self, mixture: Mixture) -> np.ndarray:
+        return mixture.means[:, -1]  # mean ALP of each component (TMA)
 
     def _metrics(self) -> dict[str, float]:
-        return {"alp_gmm/components": float(0 if self._mixture is None else self._mixture.k),
-                "alp_gmm/mean_alp": self._mean_alp}
+        out = self._mixture_metrics("alp_gmm")
+        out["alp_gmm/mean_alp"] = self._mean_alp
+        return out
 
     def _algo_state(self) -> dict[str, Any]:
         return {"units": [u.tolist() for u in self._units], "perfs": list(self._perfs),
-                "n_seen": self._n_seen, "mean_alp": self._mean_alp,
-                "mixture": None if self._mixture is None else self._mixture.to_plain()}
+                "n_seen": self._n_seen, "mean_alp": self._mean_alp, **self._mixture_state()}
 
     def _load_algo_state(self, state: Mapping[str, Any]) -> None:
         self._units = [np.asarray(u, dtype=float) for u in state["units"]]
         self._perfs = [float(p) for p in state["perfs"]]
         self._n_seen = int(state["n_seen"])
         self._mean_alp = float(state["mean_alp"])
-        self._mixture, self._sampler = None, None
-        if state["mixture"] is not None:
-            self._set_mixture(Mixture.from_plain(state["mixture"]))
+        self._load_mixture_state(state)

@@ -16,13 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers._gmm import Mixture, MixtureSampler, fit_best_mixture
-from leacl.teachers.alp_gmm import check_gmm_hyperparameters
-from leacl.teachers.base import Task, Teacher
+from leacl.teachers._gmm import Mixture, MixtureTeacher, check_gmm_hyperparameters
+from leacl.teachers.base import Task
 from leacl.teachers.space import TaskSpace
 
 
-class CovarGMMTeacher(Teacher):
+class CovarGMMTeacher(MixtureTeacher):
     """Samples GMM components whose performance rises with time.
 
     :param fit_rate: episodes between refits, also the fitted window. Default 150 (acl.md's
@@ -44,45 +43,27 @@ class CovarGMMTeacher(Teacher):
         ks = check_gmm_hyperparameters(self.name, fit_rate, random_task_ratio, potential_ks)
         self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
                        "potential_ks": ks, "absolute_lp": bool(absolute_lp)}
+        self._init_mixtures()
         self._batch: list[np.ndarray] = []
-        self._mixture: Mixture | None = None
-        self._sampler: MixtureSampler | None = None
-
-    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
-        if self._sampler is None or self._rng.random() < self.config["random_task_ratio"]:
-            return self._rng.random(self.space.ndim), {}
-        point, component = self._sampler.sample(self._rng)
-        return point, {"component": component}
 
     def _observe(self, task: Task, performance: float) -> None:
         fit_rate = self.config["fit_rate"]
         time = len(self._batch) / fit_rate
         self._batch.append(np.concatenate([task.unit, [time, performance]]))
         if len(self._batch) == fit_rate:
-            self._set_mixture(fit_best_mixture(np.array(self._batch), self.config["potential_ks"],
-                                               self._rng))
+            self._fit(np.array(self._batch))
             self._batch.clear()
 
-    def _progress(self, mixture: Mixture) -> np.ndarray:
+    def _scores(self, mixture: Mixture) -> np.ndarray:
         covariance = mixture.covariances[:, -2, -1]
         return np.abs(covariance) if self.config["absolute_lp"] else np.maximum(covariance, 0.0)
 
-    def _set_mixture(self, mixture: Mixture) -> None:
-        self._mixture = mixture
-        self._sampler = MixtureSampler(mixture, self._progress(mixture), self.space.ndim)
-
     def _metrics(self) -> dict[str, float]:
-        if self._mixture is None:
-            return {"covar_gmm/components": 0.0}
-        return {"covar_gmm/components": float(self._mixture.k),
-                "covar_gmm/max_progress": float(self._progress(self._mixture).max())}
+        return self._mixture_metrics("covar_gmm")
 
     def _algo_state(self) -> dict[str, Any]:
-        return {"batch": [row.tolist() for row in self._batch],
-                "mixture": None if self._mixture is None else self._mixture.to_plain()}
+        return {"batch": [row.tolist() for row in self._batch], **self._mixture_state()}
 
     def _load_algo_state(self, state: Mapping[str, Any]) -> None:
         self._batch = [np.asarray(row, dtype=float) for row in state["batch"]]
-        self._mixture, self._sampler = None, None
-        if state["mixture"] is not None:
-            self._set_mixture(Mixture.from_plain(state["mixture"]))
+        self._load_mixture_state(state)

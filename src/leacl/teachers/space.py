@@ -196,6 +196,9 @@ class TaskSpace:
             raise ValueError(f"dimension names must be unique; repeated: {duplicates}")
         self.names: tuple[str, ...] = tuple(names)
         self._by_name = {d.name: d for d in self.dims}
+        self._decoders = [(d.name, d.kind, 0.0 if d.low is None else float(d.low),
+                           0.0 if d.high is None else float(d.high) - float(d.low),
+                           d.flipped, d.n_values, d.choices) for d in self.dims]
 
         self.ladder: tuple[dict[str, Any], ...] | None = None
         self.ladder_unit: np.ndarray | None = None
@@ -262,8 +265,23 @@ class TaskSpace:
         return np.array([d.to_unit(params[d.name]) for d in self.dims], dtype=float)
 
     def from_unit(self, unit: np.ndarray | Sequence[float]) -> dict[str, Any]:
-        """Map a point of [0, 1]^d (clipped) to a parameter dict of plain Python values."""
-        return {d.name: d.from_unit(u) for d, u in zip(self.dims, unit)}
+        """Map a point of [0, 1]^d (clipped) to a parameter dict of plain Python values.
+
+        Same result as ``Dim.from_unit`` per dimension, through precomputed decoders: teachers
+        call this once per task, and the per-dimension method calls dominated its cost.
+        """
+        values = unit.tolist() if isinstance(unit, np.ndarray) else list(unit)
+        out: dict[str, Any] = {}
+        for (name, kind, low, span, flip, n, choices), u in zip(self._decoders, values):
+            t = 0.0 if u <= 0.0 else (1.0 if u >= 1.0 else float(u))
+            if flip:
+                t = 1.0 - t
+            if kind == "float":
+                out[name] = low + t * span
+            else:
+                index = min(math.floor(t * n), n - 1)
+                out[name] = choices[index] if kind == "categorical" else int(low) + index
+        return out
 
     def ladder_point(self, position: float) -> np.ndarray:
         """Unit point at a ladder position in [0, D-1], interpolating linearly between rungs."""
