@@ -3,17 +3,35 @@
 from __future__ import annotations
 
 import threading
+import time
 
 import pytest
 from teacher_toys import toy_space
 
-from leacl.teachers import TaskIdError, TeacherService, make
+from leacl.teachers import RandomTeacher, Task, TaskIdError, Teacher, TeacherService, make
 
 
-@pytest.mark.parametrize("name", ["ladder-adr", "alp-gmm"])
-def test_two_threads_lose_no_update(name: str) -> None:
-    service = TeacherService(make(name, toy_space(), seed=0))
-    per_thread = 10_000
+class RacyTeacher(RandomTeacher):
+    """Counts updates with a read-modify-write that yields the GIL in the middle.
+
+    Real teachers' critical sections are short enough that CPython rarely switches threads
+    inside them, so a missing lock would pass unnoticed; this one loses counts without it.
+    """
+
+    name = "racy"
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.count = 0
+
+    def _observe(self, task: Task, performance: float) -> None:
+        seen = self.count
+        time.sleep(0)
+        self.count = seen + 1
+
+
+def hammer(service: TeacherService, per_thread: int) -> None:
+    """Two threads, each ``per_thread`` request/report pairs; re-raises worker errors."""
     errors: list[BaseException] = []
     start = threading.Barrier(2)
 
@@ -32,8 +50,21 @@ def test_two_threads_lose_no_update(name: str) -> None:
     for thread in threads:
         thread.join()
     assert not errors
+
+
+def test_the_lock_makes_racy_updates_exact() -> None:
+    teacher = RacyTeacher(toy_space(), seed=0)
+    hammer(TeacherService(teacher), 10_000)
+    assert teacher.count == 20_000
+
+
+@pytest.mark.parametrize("name", ["ladder-adr", "alp-gmm"])
+def test_two_threads_lose_no_update(name: str) -> None:
+    teacher: Teacher = make(name, toy_space(), seed=0)
+    service = TeacherService(teacher)
+    hammer(service, 10_000)
     metrics = service.metrics()
-    assert metrics["teacher/updates"] == 2 * per_thread
+    assert teacher.n_updates == metrics["teacher/updates"] == 20_000
     assert metrics["teacher/pending"] == 0.0
     assert metrics["service/abandoned"] == 0.0
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import typer
 
 from leacl.cli import doctor, spec, tasks
+from leacl.cli import teachers
 
 app = typer.Typer(
     name="leacl",
@@ -26,6 +27,7 @@ def _root() -> None:
 
 app.command("tasks")(tasks.tasks)
 app.add_typer(spec.app, name="spec")
+app.add_typer(teachers.app, name="teachers")
 app.command("doctor")(doctor.doctor)
 
 
