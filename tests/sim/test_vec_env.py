@@ -1,0 +1,65 @@
+"""Shared-memory multi-process VecEnv behaves like SB3's SubprocVecEnv."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from leacl.sim.vec_env import LiberoVecEnv, WorkerError, make_libero_vec_env
+
+pytestmark = pytest.mark.sim
+
+HORIZON = 4
+
+
+@pytest.fixture(scope="module")
+def venv() -> LiberoVecEnv:
+    env = make_libero_vec_env(2, bddl="moka", horizon=HORIZON)
+    yield env
+    env.close()
+
+
+def test_steps_auto_reset_and_report_terminal_observation(venv) -> None:
+    obs = venv.reset()
+    assert obs.shape == (2, *venv.observation_space.shape) and obs.dtype == np.float32
+    actions = np.tile(np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0], dtype=np.float32), (2, 1))
+    for step in range(1, HORIZON + 1):
+        obs, rewards, dones, infos = venv.step(actions)
+        assert rewards.shape == (2,) and dones.shape == (2,)
+        assert all("is_success" in info for info in infos)
+        assert dones.all() == (step == HORIZON)
+    for i, info in enumerate(infos):
+        assert info["TimeLimit.truncated"]
+        terminal = info["terminal_observation"]
+        assert terminal.shape == obs[i].shape and not np.array_equal(terminal, obs[i])
+
+
+def test_seeded_resets_are_reproducible(venv) -> None:
+    venv.seed(11)
+    first = venv.reset()
+    venv.seed(11)
+    np.testing.assert_array_equal(venv.reset(), first)
+
+
+def test_attribute_and_method_access(venv) -> None:
+    assert venv.get_attr("horizon") == [HORIZON, HORIZON]
+    venv.set_attr("horizon", 9, indices=[1])
+    assert venv.get_attr("horizon") == [HORIZON, 9]
+    venv.set_attr("horizon", HORIZON)
+    states = venv.env_method("get_sim_state", indices=0)
+    assert len(states) == 1 and states[0].ndim == 1
+    assert venv.env_is_wrapped(object) == [False, False]
+
+
+def test_worker_errors_surface_with_traceback(venv) -> None:
+    with pytest.raises(WorkerError, match="no_such_method"):
+        venv.env_method("no_such_method")
+    venv.reset()  # the workers survive the failed call
+
+
+def test_sb3_ppo_trains_on_it(venv) -> None:
+    from stable_baselines3 import PPO
+
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, device="cpu", seed=0)
+    model.learn(total_timesteps=16)
+    assert model.num_timesteps >= 16
