@@ -66,6 +66,7 @@ class Ctx:
     joints: list[tuple[int, np.ndarray]]  # qpos address, values worth trying exactly
     joint_ranges: list[tuple[float, float]]
     targets: list[str]  # regions and entities objects get teleported to
+    placements: list[tuple[str, str]]  # (object, support) of the goal's In/On atoms
 
     @property
     def libero(self) -> Any:
@@ -85,6 +86,8 @@ def _build(key: str) -> Ctx:
         env = ControlEnv(bddl_file_name=str(bddl_root() / SCENES[key]), has_renderer=False,
                          has_offscreen_renderer=False, use_camera_obs=False, hard_reset=False)
         env.reset()
+        for _ in range(20):  # let objects placed in the air land, as LIBERO's evaluation does
+            env.step(np.zeros(7))
     problem = env.env
     model, data = problem.sim.model._model, problem.sim.data._data
     spec = load_problem(bddl_root() / SCENES[key])
@@ -103,6 +106,8 @@ def _build(key: str) -> Ctx:
                 joints.append((int(model.jnt_qposadr[j]), np.array(edges + [lo, hi])))
                 ranges.append((lo, hi))
     targets = [*problem.object_sites_dict, *problem.objects_dict, *problem.fixtures_dict]
+    placements = [(a.args[0].text, a.args[1].text) for a in atoms(spec.goal)
+                  if a.predicate in ("In", "On")]
     return Ctx(
         key=key, env=env, spec=spec, model=model, data=data, base_qpos=data.qpos.copy(),
         arm_adr=np.array([model.jnt_qposadr[model.joint(j).id] for j in ARM_JOINTS]),
@@ -110,6 +115,7 @@ def _build(key: str) -> Ctx:
                     int(model.joint("gripper0_finger_joint2").qposadr[0])),
         eef_site=model.site("gripper0_grip_site").id,
         objects=objects, fixtures=fixtures, joints=joints, joint_ranges=ranges, targets=targets,
+        placements=placements,
     )
 
 
@@ -140,18 +146,22 @@ def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
-def _target_point(ctx: Ctx, target: str, rng: np.random.Generator) -> np.ndarray:
-    """A point in, on or near `target` (a site box or an entity's origin)."""
+def _target_point(ctx: Ctx, target: str, rng: np.random.Generator,
+                  spread: float = 1.0) -> np.ndarray:
+    """A point in, on or near `target` (a site box or an entity's origin); `spread` < 1
+    keeps it closer to where In/On hold."""
     m, d = ctx.model, ctx.data
     site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, target)
     if site >= 0:
         half = m.site_size[site]
-        local = np.array([rng.uniform(-1.3, 1.3) * half[0], rng.uniform(-1.3, 1.3) * half[1],
-                          rng.uniform(-1.2 * half[2], half[2] + 0.1)])
+        local = np.array([rng.uniform(-1.3, 1.3) * half[0] * spread,
+                          rng.uniform(-1.3, 1.3) * half[1] * spread,
+                          rng.uniform(-1.2 * half[2], half[2] + 0.1 * spread)])
         return d.site_xpos[site] + d.site_xmat[site].reshape(3, 3) @ local
     body = m.body(f"{target}_main").id
-    return d.xpos[body] + np.array([rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04),
-                                    rng.uniform(0.0, 0.12)])
+    return d.xpos[body] + np.array([rng.uniform(-0.04, 0.04) * spread,
+                                    rng.uniform(-0.04, 0.04) * spread,
+                                    rng.uniform(0.0, 0.12 * spread)])
 
 
 def _set_joints(ctx: Ctx, rng: np.random.Generator) -> None:
@@ -193,8 +203,14 @@ def sample_state(ctx: Ctx, rng: np.random.Generator) -> None:
             d.qpos[adr:adr + 3] = d.site_xpos[ctx.eef_site] + rng.normal(0.0, 0.01, 3)
         if rng.random() < 0.2:
             d.qpos[adr + 3:adr + 7] = _yaw_quat(rng.uniform(-math.pi, math.pi))
+    directed = rng.random() < 0.4
+    if directed:  # aim at the goal's own In/On atoms, then let the objects settle
+        for obj, support in ctx.placements:
+            adr = ctx.objects[obj]
+            d.qpos[adr:adr + 3] = _target_point(ctx, support, rng, spread=0.5)
+            d.qpos[adr + 3:adr + 7] = ctx.base_qpos[adr + 3:adr + 7]
     mujoco.mj_forward(m, d)
-    steps = int(rng.choice([0, 0, 3, 15, 40]))
+    steps = int(rng.choice([0, 30, 60] if directed else [0, 0, 3, 15, 40]))
     if steps:
         mujoco.mj_step(m, d, nstep=steps)
         if rng.random() < 0.5:
