@@ -6,6 +6,14 @@ Importing this package is cheap (no MuJoCo, no LIBERO); :func:`register_envs` re
 
 from __future__ import annotations
 
+import os
+
+# MuJoCo binds its GL backend when `mujoco` is first imported, and every leacl.sim module
+# imports it; default to headless EGL here (as prepare_libero does) so offscreen rendering works
+# without a display. An explicit MUJOCO_GL / PYOPENGL_PLATFORM (e.g. osmesa) is kept.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+
 ENV_ID = "leacl/LIBERO-v0"
 
 
