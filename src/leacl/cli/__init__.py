@@ -10,6 +10,8 @@ import typer
 
 from leacl.cli import doctor, spec, tasks
 from leacl.cli import teachers
+from leacl.cli import sim as sim_cli
+from leacl.cli import plan
 
 app = typer.Typer(
     name="leacl",
@@ -28,7 +30,9 @@ def _root() -> None:
 app.command("tasks")(tasks.tasks)
 app.add_typer(spec.app, name="spec")
 app.add_typer(teachers.app, name="teachers")
+app.add_typer(sim_cli.app, name="sim")
 app.command("doctor")(doctor.doctor)
+app.command("plan")(plan.plan)
 
 
 def main() -> None:
