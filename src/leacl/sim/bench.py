@@ -1,0 +1,246 @@
+"""Side-by-side speed of our simulator and stock LIBERO on the five benchmark scenes.
+
+Each scene is measured in one process, alternating ours / stock / raw-physics rounds so that
+load from other processes on a shared machine hits all three alike; the ratios within a run are
+what matter. Medians over rounds are reported.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+
+from leacl.sim.scene import BENCHMARK_SCENES
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """What ``leacl sim bench`` measures."""
+
+    scenes: tuple[str, ...] = tuple(BENCHMARK_SCENES)
+    """Benchmark keys (``drawer`` …) or BDDL paths."""
+    steps: int = 300
+    """Env steps per timing round (actions uniform in ±0.5, as in reference/libero.md §3)."""
+    rounds: int = 3
+    """Alternating rounds per measurement; the median is reported."""
+    resets: int = 30
+    """Resets timed per round (stock hard resets: ``min(resets, 5)``, they take ~0.3 s each)."""
+    vec_scene: str | None = "drawer"
+    """Scene for the 1- vs 2-worker vector-env figure (``None`` skips it)."""
+    vec_steps: int = 600
+    seed: int = 0
+
+
+@dataclass
+class SceneResult:
+    scene: str
+    ours_env_sps: float
+    """``LiberoEnv.step`` (control + physics + observation + stock LIBERO goal check)."""
+    ours_env_nogoal_sps: float
+    """``LiberoEnv.step`` with a constant goal function: the cost once predicates are fast."""
+    stock_sps: float
+    """Stock ``ControlEnv.step`` (robosuite controller, observables, goal check twice)."""
+    ceiling_sps: float
+    """Raw physics: ``mj_step(model, data, 25)`` per env step, controls held."""
+    ours_reset_ms: float
+    """``LiberoEnv.reset`` from a LIBERO init state (soft: state writes + ``mj_forward``)."""
+    stock_reset_ms: float
+    """Stock ``ControlEnv.reset`` as LIBERO ships it (``hard_reset=True``: XML rebuild)."""
+    stock_soft_reset_ms: float
+    """Stock ``ControlEnv(hard_reset=False).reset`` (still re-samples the placement)."""
+
+    @property
+    def speedup(self) -> float:
+        return self.ours_env_sps / self.stock_sps
+
+    @property
+    def ceiling_fraction(self) -> float:
+        return self.ours_env_sps / self.ceiling_sps
+
+
+@dataclass
+class VecResult:
+    scene: str
+    in_process_sps: float
+    one_worker_sps: float
+    two_workers_sps: float
+
+    @property
+    def scaling(self) -> float:
+        return self.two_workers_sps / self.one_worker_sps
+
+
+@dataclass
+class BenchResult:
+    config: BenchConfig
+    scenes: list[SceneResult] = field(default_factory=list)
+    vec: VecResult | None = None
+
+    def to_dict(self) -> dict:
+        out = {"config": asdict(self.config), "scenes": [], "vec": None}
+        for r in self.scenes:
+            out["scenes"].append({**asdict(r), "speedup": r.speedup,
+                                  "ceiling_fraction": r.ceiling_fraction})
+        if self.vec is not None:
+            out["vec"] = {**asdict(self.vec), "scaling": self.vec.scaling}
+        return out
+
+
+def _rate(n: int, fn: Callable[[], None]) -> float:
+    start = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return n / (time.perf_counter() - start)
+
+
+def _median_ms(n: int, fn: Callable[[], object]) -> float:
+    times = []
+    for _ in range(n):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(times)
+
+
+def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
+    """Measure one scene; the stock hard reset comes last because it rebuilds the sim."""
+    from leacl.sim.env import LiberoEnv
+
+    env = LiberoEnv(key, horizon=10**9)
+    scene, stock = env.scene, env.scene.control_env
+    rng = np.random.default_rng(cfg.seed)
+    actions = rng.uniform(-0.5, 0.5, size=(cfg.steps, 7))
+    init = env.init_states[0] if env.init_states is not None else env.get_sim_state()
+    m, d = scene.model, scene.data
+
+    def run_ours() -> float:
+        env.reset(options={"sim_state": init})
+        it = iter(actions)
+        return _rate(cfg.steps, lambda: env.step(next(it)))
+
+    def run_ours_nogoal() -> float:
+        env.reset(options={"sim_state": init, "goal_fn": lambda _scene: False})
+        it = iter(actions)
+        return _rate(cfg.steps, lambda: env.step(next(it)))
+
+    def run_stock() -> float:
+        stock.set_init_state(init)
+        it = iter(actions)
+        return _rate(cfg.steps, lambda: stock.step(next(it)))
+
+    def run_ceiling() -> float:
+        env.reset(options={"sim_state": init})
+        return _rate(cfg.steps, lambda: mujoco.mj_step(m, d, scene.index.n_substeps))
+
+    run_ours()  # warm-up: numba cache load, LIBERO's first-step work
+    run_stock()
+    samples: dict[str, list[float]] = {k: [] for k in ("ours", "nogoal", "stock", "ceiling")}
+    for _ in range(cfg.rounds):
+        samples["ours"].append(run_ours())
+        samples["nogoal"].append(run_ours_nogoal())
+        samples["stock"].append(run_stock())
+        samples["ceiling"].append(run_ceiling())
+    ours_reset = statistics.median(
+        _median_ms(cfg.resets, lambda: env.reset(options={"sim_state": init}))
+        for _ in range(cfg.rounds))
+    stock_soft = _median_ms(min(cfg.resets, 10), stock.reset)
+    stock.env.hard_reset = True  # from here on the scene's MjData is replaced: measure last
+    stock_hard = _median_ms(min(cfg.resets, 5), stock.reset)
+    env.close()
+    scene.close()
+    return SceneResult(
+        scene=key,
+        ours_env_sps=statistics.median(samples["ours"]),
+        ours_env_nogoal_sps=statistics.median(samples["nogoal"]),
+        stock_sps=statistics.median(samples["stock"]),
+        ceiling_sps=statistics.median(samples["ceiling"]),
+        ours_reset_ms=ours_reset,
+        stock_reset_ms=stock_hard,
+        stock_soft_reset_ms=stock_soft,
+    )
+
+
+def bench_vec(key: str, cfg: BenchConfig) -> VecResult:
+    """Total steps/s of the shared-memory vector env with 1 and 2 workers (plus in-process)."""
+    from leacl.sim.env import LiberoEnv
+    from leacl.sim.vec_env import make_libero_vec_env
+
+    rng = np.random.default_rng(cfg.seed)
+
+    def vec_rate(n_envs: int) -> float:
+        venv = make_libero_vec_env(n_envs, bddl=key, horizon=200)
+        try:
+            venv.reset()
+            actions = rng.uniform(-0.5, 0.5, size=(cfg.vec_steps, n_envs, 7)).astype(np.float32)
+            for a in actions[:20]:
+                venv.step(a)
+            it = iter(actions)
+            rates = [_rate(cfg.vec_steps // cfg.rounds, lambda: venv.step(next(it)))
+                     for _ in range(cfg.rounds)]
+            return n_envs * statistics.median(rates)
+        finally:
+            venv.close()
+
+    env = LiberoEnv(key, horizon=200)
+    env.reset(seed=cfg.seed)
+    actions = rng.uniform(-0.5, 0.5, size=(cfg.vec_steps, 7))
+    it = iter(actions)
+
+    def step() -> None:
+        _, _, terminated, truncated, _ = env.step(next(it))
+        if terminated or truncated:
+            env.reset()
+
+    in_process = _rate(cfg.vec_steps, step)
+    env.close()
+    env.scene.close()
+    return VecResult(scene=key, in_process_sps=in_process, one_worker_sps=vec_rate(1),
+                     two_workers_sps=vec_rate(2))
+
+
+def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -> BenchResult:
+    result = BenchResult(config=cfg)
+    for key in cfg.scenes:
+        if progress:
+            progress(f"scene {key}")
+        result.scenes.append(bench_scene(key, cfg))
+    if cfg.vec_scene:
+        if progress:
+            progress(f"vector env on {cfg.vec_scene}")
+        result.vec = bench_vec(cfg.vec_scene, cfg)
+    return result
+
+
+def format_markdown(result: BenchResult) -> str:
+    """The scenes side by side (one column each), then the vector-env line."""
+    names = [r.scene for r in result.scenes]
+    rows: list[tuple[str, Callable[[SceneResult], str]]] = [
+        ("ours: env steps/s (stock goal check)", lambda r: f"{r.ours_env_sps:.0f}"),
+        ("ours: env steps/s (constant goal)", lambda r: f"{r.ours_env_nogoal_sps:.0f}"),
+        ("stock ControlEnv steps/s", lambda r: f"{r.stock_sps:.0f}"),
+        ("raw physics ceiling (mj_step x25)", lambda r: f"{r.ceiling_sps:.0f}"),
+        ("ours / stock", lambda r: f"{r.speedup:.2f}x"),
+        ("ours / ceiling", lambda r: f"{100 * r.ceiling_fraction:.0f}%"),
+        ("ours (constant goal) / ceiling",
+         lambda r: f"{100 * r.ours_env_nogoal_sps / r.ceiling_sps:.0f}%"),
+        ("ours: soft reset ms", lambda r: f"{r.ours_reset_ms:.3f}"),
+        ("stock reset ms (hard, LIBERO default)", lambda r: f"{r.stock_reset_ms:.0f}"),
+        ("stock reset ms (hard_reset=False)", lambda r: f"{r.stock_soft_reset_ms:.1f}"),
+    ]
+    lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for label, cell in rows:
+        lines.append(f"| {label} | " + " | ".join(cell(r) for r in result.scenes) + " |")
+    if result.vec is not None:
+        v = result.vec
+        lines += [
+            "",
+            f"Vector env ({v.scene}, total steps/s): in-process {v.in_process_sps:.0f}, "
+            f"1 worker {v.one_worker_sps:.0f}, 2 workers {v.two_workers_sps:.0f} "
+            f"-> {v.scaling:.2f}x with 2 workers vs 1.",
+        ]
+    return "\n".join(lines)
