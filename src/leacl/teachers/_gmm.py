@@ -48,14 +48,53 @@ class Mixture:
                    np.asarray(data["covariances"], dtype=float))
 
 
+def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
+                   max_iter: int) -> np.ndarray:
+    """k-means++ seeding and Lloyd iterations for every ``k`` at once; (models, n) labels.
+
+    sklearn's GaussianMixture (what TeachMyAgent calls) initialises EM from k-means labels;
+    so does this, with all candidate ``k`` padded into one (models, k_max, ...) array.
+    """
+    n = len(x)
+    n_models, k_max = len(sizes), int(sizes.max())
+    centers = np.zeros((n_models, k_max, x.shape[1]))
+    centers[:, 0] = x[rng.integers(n, size=n_models)]
+    d2 = ((x[None, :, :] - centers[:, :1, :]) ** 2).sum(axis=-1)
+    for j in range(1, k_max):
+        cumulative = np.cumsum(d2, axis=1)
+        target = rng.random(n_models) * cumulative[:, -1]
+        pick = np.minimum((cumulative < target[:, None]).sum(axis=1), n - 1)
+        centers[:, j] = x[pick]
+        d2 = np.minimum(d2, ((x[None, :, :] - centers[:, j:j + 1, :]) ** 2).sum(axis=-1))
+    padding = np.arange(k_max)[None, :] >= sizes[:, None]
+    centers[padding] = 1e100  # padded slots of smaller models: too far away to win a point
+    labels = np.full((n_models, n), -1)
+    for _ in range(max_iter):
+        dist = (centers ** 2).sum(axis=-1)[:, :, None] - 2.0 * centers @ x.T
+        new_labels = dist.argmin(axis=1)
+        if np.array_equal(new_labels, labels):
+            break
+        labels = new_labels
+        onehot = (labels[:, None, :] == np.arange(k_max)[None, :, None]).astype(float)
+        counts = onehot.sum(axis=2)
+        moved = (onehot @ x) / np.maximum(counts, 1.0)[:, :, None]
+        centers = np.where((counts > 0)[:, :, None], moved, centers)
+    return labels
+
+
 def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator, *,
-                     max_iter: int = 100, tol: float = 1e-3, reg_covar: float = 1e-6) -> Mixture:
+                     max_iter: int = 100, tol: float = 1e-3, reg_covar: float = 1e-6,
+                     kmeans_iter: int = 10) -> Mixture:
     """Fit one mixture per ``k`` in ``ks`` by EM, all at once, and return the lowest-AIC one.
 
-    Each candidate starts from ``k`` distinct data points drawn with ``rng`` and a diagonal
-    covariance of the data's variance. Fits start from scratch every time, as in TeachMyAgent:
-    warm-starting from the previous fit was tried and made Covar-GMM cling to regions whose
-    progress had stopped.
+    Mirrors sklearn's ``GaussianMixture(covariance_type="full")`` defaults: k-means
+    initialisation (``kmeans_iter`` Lloyd steps here), ``reg_covar`` added to each covariance,
+    stop when the mean log-likelihood per sample changes by less than ``tol`` or after
+    ``max_iter`` steps. Work is batched: one matrix product against precomputed features
+    ``[x x^T, x, 1]`` gives every component's log-density, models leave the batch as they
+    converge, and responsibilities reuse the exponentials of the E-step. Fits start from
+    scratch every time, as in TeachMyAgent: warm-starting from the previous fit was tried and
+    made Covar-GMM cling to regions whose progress had stopped.
 
     :raises ValueError: when some ``k`` exceeds the number of points.
     """
@@ -63,47 +102,76 @@ def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
     sizes = np.array(ks, dtype=int)
     if sizes.max() > n:
         raise ValueError(f"cannot fit k={sizes.max()} components to {n} points")
+    center = x.mean(axis=0)  # centred data keep E[xx^T] - mu mu^T accurate for large returns
+    xc = x - center
+    features = np.hstack([(xc[:, :, None] * xc[:, None, :]).reshape(n, dim * dim), xc,
+                          np.ones((n, 1))])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     seg = np.repeat(np.arange(len(sizes)), sizes)
-    # Every quadratic form below is a matrix product with the outer products x x^T, so each
-    # EM step is a few BLAS calls on (components x points) arrays.
-    outer = (x[:, :, None] * x[:, None, :]).reshape(n, dim * dim)
-
-    means = np.concatenate([x[rng.choice(n, size=k, replace=False)] for k in sizes])
-    variance = x.var(axis=0) + reg_covar
-    covs = np.broadcast_to(np.diag(variance), (len(means), dim, dim)).copy()
-    log_w = -np.log(sizes.astype(float))[seg]
     eye = reg_covar * np.eye(dim)
 
-    previous = np.full(len(sizes), -np.inf)
+    def m_step(resp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        sums = resp @ features
+        nk = sums[:, -1] + 10.0 * np.finfo(float).eps
+        mu = sums[:, dim * dim:dim * dim + dim] / nk[:, None]
+        cov = sums[:, :dim * dim].reshape(-1, dim, dim) / nk[:, None, None]
+        return np.log(nk / n), mu, cov - mu[:, :, None] * mu[:, None, :] + eye
+
+    labels = _kmeans_labels(xc, sizes, rng, kmeans_iter)
+    resp = np.zeros((len(seg), n))
+    resp[(starts[:, None] + labels).ravel(), np.tile(np.arange(n), len(sizes))] = 1.0
+    log_w, means, covs = m_step(resp)
+
+    mean_ll = np.full(len(sizes), -np.inf)
+    active = np.arange(len(sizes))
+    is_active = np.ones(len(sizes), dtype=bool)
     for iteration in range(max_iter + 1):
-        # E-step: log N(x | mu_c, Sigma_c) + log w_c, normalised within each model.
-        chol = np.linalg.cholesky(covs)
-        log_det = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-        precision = np.linalg.inv(covs)
-        p_mu = np.einsum("cde,ce->cd", precision, means)
-        maha = (precision.reshape(-1, dim * dim) @ outer.T - 2.0 * (p_mu @ x.T)
-                + np.einsum("cd,cd->c", p_mu, means)[:, None])
-        log_p = log_w[:, None] - 0.5 * (maha + log_det[:, None] + dim * _LOG_2PI)
-        peak = np.maximum.reduceat(log_p, starts, axis=0)
-        log_norm = peak + np.log(np.add.reduceat(np.exp(log_p - peak[seg]), starts, axis=0))
-        mean_ll = log_norm.mean(axis=1)
-        if iteration == max_iter or np.all(np.abs(mean_ll - previous) < tol):
+        comps = np.flatnonzero(is_active[seg])
+        a_seg = np.repeat(np.arange(len(active)), sizes[active])
+        a_starts = starts_of(sizes[active])
+        chol = np.linalg.cholesky(covs[comps])
+        precision = np.linalg.inv(covs[comps])
+        mu = means[comps]
+        p_mu = np.einsum("cde,ce->cd", precision, mu)
+        const = (log_w[comps] - np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+                 - 0.5 * (dim * _LOG_2PI + np.einsum("cd,cd->c", p_mu, mu)))
+        log_p = np.hstack([-0.5 * precision.reshape(-1, dim * dim), p_mu,
+                           const[:, None]]) @ features.T
+        # Normalise within each model, shifting each point by its overall maximum. Exponents
+        # are floored at -600: exp() of numbers that underflow is ~15x slower, and terms below
+        # e^-600 cannot matter next to the e^0 of a model's best component. A model whose
+        # best component is that far below the overall best is renormalised by its own peak.
+        dens = np.exp(np.maximum(log_p - log_p.max(axis=0), -600.0))
+        total = np.add.reduceat(dens, a_starts, axis=0)
+        if total.min() < 1e-250:
+            peak = np.maximum.reduceat(log_p, a_starts, axis=0)
+            dens = np.exp(np.maximum(log_p - peak[a_seg], -600.0))
+            total = np.add.reduceat(dens, a_starts, axis=0)
+            log_norm = peak + np.log(total)
+        else:
+            log_norm = log_p.max(axis=0) + np.log(total)
+        ll = log_norm.mean(axis=1)
+        done = (np.abs(ll - mean_ll[active]) < tol) | (iteration == max_iter)
+        mean_ll[active] = ll
+        if done.all():
             break
-        previous = mean_ll
-        resp = np.exp(log_p - log_norm[seg])
-        # M-step.
-        nk = resp.sum(axis=1) + 10.0 * np.finfo(float).eps
-        means = (resp @ x) / nk[:, None]
-        second = (resp @ outer).reshape(-1, dim, dim) / nk[:, None, None]
-        covs = second - means[:, :, None] * means[:, None, :] + eye
-        log_w = np.log(nk / n)
+        keep = ~done[a_seg]
+        is_active[active[done]] = False
+        active = active[~done]
+        new_log_w, new_means, new_covs = m_step(dens[keep] / total[a_seg[keep]])
+        comps = comps[keep]
+        log_w[comps], means[comps], covs[comps] = new_log_w, new_means, new_covs
 
     n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
     aic = -2.0 * n * mean_ll + 2.0 * n_params
     best = int(np.argmin(aic))
     part = slice(starts[best], starts[best] + sizes[best])
-    return Mixture(np.exp(log_w[part]), means[part].copy(), covs[part].copy())
+    return Mixture(np.exp(log_w[part]), means[part] + center, covs[part].copy())
+
+
+def starts_of(sizes: np.ndarray) -> np.ndarray:
+    """Offsets of consecutive segments of the given sizes."""
+    return np.concatenate([[0], np.cumsum(sizes)[:-1]])
 
 
 class MixtureSampler:

@@ -106,8 +106,8 @@ class RIACTeacher(Teacher):
         # Node i is either split (dim, cut, left, right) or a leaf with a region.
         self._splits: list[tuple[int, float, int, int] | None] = [None]
         self._regions: dict[int, _Region] = {0: _Region(np.zeros(d), np.ones(d))}
-        self._cumulative: np.ndarray | None = None
         self._leaf_ids: list[int] = [0]
+        self._index_leaves()
 
     def _leaf_of(self, unit: np.ndarray) -> int:
         node = 0
@@ -118,14 +118,21 @@ class RIACTeacher(Teacher):
             split = self._splits[node]
         return node
 
+    def _index_leaves(self) -> None:
+        """Rebuild the leaf position table and the ALP array sampling draws from."""
+        self._position = {leaf: i for i, leaf in enumerate(self._leaf_ids)}
+        self._alps = np.array([self._regions[i].alp for i in self._leaf_ids])
+
     def _pick_leaf(self) -> int:
         """A leaf chosen in proportion to its ALP (uniformly when no leaf shows progress)."""
-        if self._cumulative is None:
-            alps = np.array([self._regions[i].alp for i in self._leaf_ids])
-            self._cumulative = np.cumsum(alps if alps.sum() > 0.0 else np.ones_like(alps))
-        index = int(np.searchsorted(self._cumulative, self._rng.random() * self._cumulative[-1],
-                                    side="right"))
-        return self._leaf_ids[min(index, len(self._leaf_ids) - 1)]
+        cumulative = np.cumsum(self._alps)
+        if cumulative[-1] > 0.0:
+            index = int(np.searchsorted(cumulative, self._rng.random() * cumulative[-1],
+                                        side="right"))
+            index = min(index, len(self._leaf_ids) - 1)
+        else:
+            index = int(self._rng.integers(len(self._leaf_ids)))
+        return self._leaf_ids[index]
 
     def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
         mode = self._rng.random()
@@ -135,7 +142,7 @@ class RIACTeacher(Teacher):
         leaf = self._pick_leaf()
         region = self._regions[leaf]
         if mode < 0.1 and region.perfs:
-            worst = region.units[int(np.argmin(region.perfs))]
+            worst = region.units[min(range(len(region.perfs)), key=region.perfs.__getitem__)]
             point = worst + self.config["mutation_std"] * self._rng.standard_normal(d)
             point = np.minimum(np.maximum(point, region.lo), region.hi)
             return point, {"region": leaf, "mutated": True}
@@ -150,7 +157,7 @@ class RIACTeacher(Teacher):
             self._split_or_discard(leaf)
         else:
             region.alp = _alp(region.perfs, self.config["max_region_size"])
-        self._cumulative = None
+            self._alps[self._position[leaf]] = region.alp
 
     def _split_or_discard(self, leaf: int) -> None:
         cfg = self.config
@@ -170,6 +177,7 @@ class RIACTeacher(Teacher):
             drop = int(cfg["max_region_size"] * cfg["discard_ratio"])
             del region.units[:drop], region.perfs[:drop]
             region.alp = _alp(region.perfs, cfg["max_region_size"])
+            self._alps[self._position[leaf]] = region.alp
             return
         window = cfg["max_region_size"]
         gap = np.abs(_alp_batch(left, perfs, window) - _alp_batch(~left, perfs, window))
@@ -189,12 +197,13 @@ class RIACTeacher(Teacher):
         self._splits += [None, None]
         del self._regions[leaf]
         self._regions[left_id], self._regions[right_id] = children
-        position = self._leaf_ids.index(leaf)
+        position = self._position[leaf]
         self._leaf_ids[position:position + 1] = [left_id, right_id]
+        self._index_leaves()
 
     def _metrics(self) -> dict[str, float]:
-        alps = [self._regions[i].alp for i in self._leaf_ids]
-        return {"riac/regions": float(len(self._leaf_ids)), "riac/max_alp": float(max(alps))}
+        return {"riac/regions": float(len(self._leaf_ids)),
+                "riac/max_alp": float(self._alps.max())}
 
     def _algo_state(self) -> dict[str, Any]:
         return {"splits": [None if s is None else list(s) for s in self._splits],
@@ -213,4 +222,4 @@ class RIACTeacher(Teacher):
                              [float(p) for p in perfs])
             region.alp = _alp(region.perfs, self.config["max_region_size"])
             self._regions[int(i)] = region
-        self._cumulative = None
+        self._index_leaves()
