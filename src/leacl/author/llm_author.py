@@ -195,18 +195,24 @@ class _Author:
             previous_specs=previous, index=index + 1, name=name, text=text)
         subject = f"subtask {index + 1} '{name}'"
 
-        def check(data: dict[str, Any]) -> list[str]:
-            return self._read_spec(index, name, text, data)[1]
+        accepted: list[SubtaskDraft] = []  # the draft `check` accepted (checked only once)
 
-        data = self.reflector.ask(messages, SPEC_SCHEMA, SPEC_SCHEMA_NAME, check, stage="spec",
-                                  subject=subject, what=f"specification of {subject}")
-        draft, _ = self._read_spec(index, name, text, data)
-        assert draft is not None  # `check` accepted it
-        return draft
+        def check(data: dict[str, Any]) -> list[str]:
+            draft, problems = self._read_spec(index, name, text, data)
+            accepted.extend([draft] if draft is not None else [])
+            return problems
+
+        self.reflector.ask(messages, SPEC_SCHEMA, SPEC_SCHEMA_NAME, check, stage="spec",
+                           subject=subject, what=f"specification of {subject}")
+        return accepted[-1]
 
     def _read_spec(self, index: int, name: str, text: str,
                    data: dict[str, Any]) -> tuple[SubtaskDraft | None, list[str]]:
-        """The parsed spec, or the findings (parse, validator, targets, simulator) against it."""
+        """The parsed spec, or every finding against it: parse errors first (nothing else can be
+        checked without formulas), then validator and target findings, then the simulator's
+        (only for a spec that passes everything else, since a simulator check is costly)."""
+        start = (['start: the first subtask has no previous subtask; use "reset"']
+                 if index == 0 and data["start"] == "previous" else [])
         goal, problems = _parse("goal", data["goal"])
         init: list[Formula] = []
         for i, literal in enumerate(data["init"]):
@@ -214,10 +220,8 @@ class _Author:
             problems += found
             if parsed is not None:
                 init.append(parsed)
-        if index == 0 and data["start"] == "previous":
-            problems.append('start: the first subtask has no previous subtask; use "reset"')
         if goal is None or problems:
-            return None, problems
+            return None, problems + start
         candidate = self.scene.with_goal(goal).with_init(self.scene.init + tuple(init))
         problems += _located(candidate, self.scene.with_goal(goal), allow_variables=True)
         targets = {k: float(v) for k, v in data["targets"].items()}
@@ -227,11 +231,12 @@ class _Author:
         problems += [f"targets: {n!r} is not a slot of the goal or init (slots: "
                      f"{sorted(used) or 'none'}); remove it" for n in sorted(set(targets) - used)]
         if problems:
-            return None, problems
+            return None, problems + start
         target = candidate.with_goal(substitute(goal, targets)).with_init(
             tuple(substitute(lit, targets) for lit in candidate.init))
         problems += [f"at the target values {targets}: {message}" for message in
                      _located(target, target.with_init(self.scene.init), allow_variables=False)]
+        problems += start
         if not problems and self.sim_check is not None:
             problems += self.sim_check(target)
         if problems:
