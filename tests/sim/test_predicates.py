@@ -274,9 +274,9 @@ def check_agreement(ctx: Ctx, n_states: int, seed: int) -> dict[str, list[int]]:
 
 
 @pytest.mark.parametrize("key", list(SCENES))
-def test_agrees_with_libero_on_sampled_states(scenes: dict[str, Ctx], key: str) -> None:
+def test_agrees_with_libero_on_1000_states(scenes: dict[str, Ctx], key: str) -> None:
     ctx = scene(scenes, key)
-    counts = check_agreement(ctx, n_states=200, seed=1)
+    counts = check_agreement(ctx, n_states=1000, seed=1)
     assert ctx.spec.goal is not None
     for atom in atoms(ctx.spec.goal):
         false, true = counts[format_formula(atom)]
@@ -285,11 +285,11 @@ def test_agrees_with_libero_on_sampled_states(scenes: dict[str, Ctx], key: str) 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", list(SCENES))
-def test_agrees_with_libero_on_many_states(scenes: dict[str, Ctx], key: str) -> None:
+def test_agrees_with_libero_on_5000_states(scenes: dict[str, Ctx], key: str) -> None:
     ctx = scene(scenes, key)
-    counts = check_agreement(ctx, n_states=1000, seed=2)
+    counts = check_agreement(ctx, n_states=5000, seed=2)
     both = sum(1 for false, true in counts.values() if false and true)
-    assert both >= len(counts) // 4, counts
+    assert both >= len(counts) // 2, counts
 
 
 # --- contact masks --------------------------------------------------------------------------
@@ -329,13 +329,17 @@ def test_contact_masks_match_a_loop_over_contacts(scenes: dict[str, Ctx], key: s
         for _ in range(6):
             a, b = rng.choice(names, 2, replace=False)
             expected = _brute_force(d, groups[a], groups[b])
-            assert geometry.any_contact(pairs, _mask(m, groups[a]), _mask(m, groups[b])) == expected
+            codes = geometry.pair_codes(_mask(m, groups[a]), _mask(m, groups[b]))
+            assert geometry.any_contact(pairs, codes) == expected
             hits += expected
+            union = groups[a] | groups[b]  # overlapping sets: contacts inside b count too
+            codes = geometry.pair_codes(_mask(m, union), _mask(m, groups[b]))
+            assert geometry.any_contact(pairs, codes) == _brute_force(d, union, groups[b])
         for name in lib.objects_dict:
             assert contact[name](d) == lib.check_contact(gripper, lib.get_object(name))
             others = set(range(m.ngeom)) - hand
-            assert geometry.contact_except(pairs, _mask(m, groups[name]), _mask(m, hand)) == (
-                _brute_force(d, groups[name], others))
+            codes = geometry.codes_except(_mask(m, groups[name]), _mask(m, hand))
+            assert geometry.any_contact(pairs, codes) == _brute_force(d, groups[name], others)
     assert hits > 20
 
 

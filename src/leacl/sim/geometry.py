@@ -3,7 +3,7 @@
 Everything that depends only on the model (which geoms belong to what, box half-sizes, bounding
 radii) is computed once when a predicate is compiled; the functions called per evaluation only
 read `MjData` arrays. Contact tests are vectorised over `data.contact.geom[:data.ncon]` with
-boolean geom masks, which replaces robosuite's per-contact Python loop with four `geom_id2name`
+boolean geom masks (`pair_codes`), which replaces robosuite's per-contact Python loop with four `geom_id2name`
 calls (40-137 µs for LIBERO's On(obj, obj)) by a few numpy operations.
 
 The two LIBERO box tests (`libero_in_box`, `libero_under`) reproduce `objects/site_object.py`
@@ -56,25 +56,42 @@ def contact_pairs(data: mujoco.MjData) -> np.ndarray:
     return data.contact.geom[: data.ncon]
 
 
-def any_contact(pairs: np.ndarray, mask_a: np.ndarray, mask_b: np.ndarray) -> bool:
-    """True if some contact joins a geom of `mask_a` with a geom of `mask_b` (either order).
+def pair_codes(mask_a: np.ndarray, mask_b: np.ndarray) -> np.ndarray:
+    """Per-geom codes for `any_contact`: bit 0 = in `mask_a`, bit 1 = in `mask_b`.
 
-    Same answer as robosuite's `check_contact(geoms_a, geoms_b)` for named geoms.
+    Precomputed once per test, so that an evaluation is one gather, one table lookup and one
+    reduction, whatever the sizes of the two sets.
     """
-    if pairs.shape[0] == 0:
-        return False
-    g1, g2 = pairs[:, 0], pairs[:, 1]
-    return bool(np.any((mask_a[g1] & mask_b[g2]) | (mask_a[g2] & mask_b[g1])))
+    return mask_a.astype(np.uint8) | (mask_b.astype(np.uint8) << 1)
 
 
-def contact_except(pairs: np.ndarray, mask: np.ndarray, allowed: np.ndarray) -> bool:
-    """True if a geom of `mask` touches any geom not in `allowed` (LIBERO+'s "touches something
-    other than the gripper"); a contact between two geoms of `mask` counts, as it does in
-    LIBERO+'s `check_contact_excluding_gripper`."""
-    if pairs.shape[0] == 0:
-        return False
-    g1, g2 = pairs[:, 0], pairs[:, 1]
-    return bool(np.any((mask[g1] & ~allowed[g2]) | (mask[g2] & ~allowed[g1])))
+def _pair_table() -> np.ndarray:
+    """`table[c1 + 256 * c2]`: does a contact between geoms coded c1 and c2 join the sets?"""
+    table = np.zeros(4 * 256, dtype=bool)
+    for c1 in range(4):
+        for c2 in range(4):
+            table[c1 + 256 * c2] = bool((c1 & 1 and c2 & 2) or (c1 & 2 and c2 & 1))
+    return table
+
+
+_PAIR_HIT = _pair_table()
+
+
+def any_contact(pairs: np.ndarray, codes: np.ndarray) -> bool:
+    """True if some contact joins a geom of set A with a geom of set B, in either order
+    (`codes = pair_codes(A, B)`); robosuite's `check_contact(A, B)` for named geoms.
+
+    Each gathered row of two uint8 codes is read as one uint16 (c1 + 256·c2 on any byte
+    order, since the table is symmetric), so the whole test is three numpy calls.
+    """
+    return bool(_PAIR_HIT[codes[pairs].view(np.uint16)].any())
+
+
+def codes_except(mask: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """Codes for "a geom of `mask` touches a geom outside `allowed`" (LIBERO+'s "touches
+    something other than the gripper"); a contact between two geoms of `mask` counts, as in
+    LIBERO+'s `check_contact_excluding_gripper`. Use with `any_contact`."""
+    return pair_codes(mask, ~allowed)
 
 
 # --- LIBERO's site tests (objects/site_object.py) -------------------------------------------
@@ -89,7 +106,7 @@ def libero_in_box(pos: np.ndarray, mat: np.ndarray, size: np.ndarray, point: np.
     half = np.abs(mat @ size)
     low = pos - half
     low[2] -= 0.01
-    return bool(np.all(point > low) and np.all(point < pos + half))
+    return bool((point > low).all() and (point < pos + half).all())
 
 
 def libero_under(pos: np.ndarray, mat: np.ndarray, size: np.ndarray, point: np.ndarray,
@@ -101,7 +118,7 @@ def libero_under(pos: np.ndarray, mat: np.ndarray, size: np.ndarray, point: np.n
     """
     delta = mat @ (point - pos)
     return bool(size[2] - 0.005 < delta[2] < size[2] + other_height
-                and np.all(np.abs(delta[:2]) < size[:2]))
+                and (np.abs(delta[:2]) < size[:2]).all())
 
 
 # --- boxes and places -----------------------------------------------------------------------
@@ -109,7 +126,7 @@ def libero_under(pos: np.ndarray, mat: np.ndarray, size: np.ndarray, point: np.n
 
 def inside(low: np.ndarray, high: np.ndarray, point: np.ndarray) -> bool:
     """`point` strictly inside the axis-aligned box [low, high] (all given coordinates)."""
-    return bool(np.all(point > low) and np.all(point < high))
+    return bool((point > low).all() and (point < high).all())
 
 
 class Box(Protocol):

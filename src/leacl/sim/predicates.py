@@ -39,11 +39,12 @@ from leacl.sim.geometry import (
     VirtualBox,
     any_contact,
     body_geoms,
-    contact_except,
+    codes_except,
     contact_pairs,
     inside,
     libero_in_box,
     libero_under,
+    pair_codes,
     subtree_bodies,
 )
 from leacl.spec.diagnostics import Diagnostic, SpecError, errors
@@ -424,19 +425,19 @@ def _on(scene: _Scene, names: dict[str, Name], numbers: dict[str, float], explic
                 return libero_under(box.position(data), box.frame(data), box.half,
                                     data.xpos[body])
             return on_region
-        owner_geoms = scene.place(Name(support.owner, names["support"].span)).geoms
+        codes = pair_codes(scene.place(Name(support.owner, names["support"].span)).geoms, x_geoms)
 
         def on_owned_region(data: mujoco.MjData) -> bool:
             return (libero_under(box.position(data), box.frame(data), box.half, data.xpos[body])
-                    and any_contact(contact_pairs(data), owner_geoms, x_geoms))
+                    and any_contact(contact_pairs(data), codes))
         return on_owned_region
     support_body = scene.entity_body(names["support"])
-    support_geoms = support.geoms
+    codes = pair_codes(support.geoms, x_geoms)
 
     def on_entity(data: mujoco.MjData) -> bool:
         top, bottom = data.xpos[body], data.xpos[support_body]
         return bool(bottom[2] <= top[2]
-                    and any_contact(contact_pairs(data), support_geoms, x_geoms)
+                    and any_contact(contact_pairs(data), codes)
                     and np.linalg.norm(bottom[:2] - top[:2]) < 0.03)
     return on_entity
 
@@ -488,11 +489,11 @@ def _articulation(active: bool) -> Builder:
 def _grasped(scene: _Scene, place: Place) -> Test:
     """robosuite `_check_grasp`: each finger pad touches one of the place's geoms."""
     _, _, left, right = scene.gripper()
-    geoms = place.geoms
+    left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
 
     def test(data: mujoco.MjData) -> bool:
         pairs = contact_pairs(data)
-        return any_contact(pairs, left, geoms) and any_contact(pairs, right, geoms)
+        return any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
     return test
 
 
@@ -539,7 +540,8 @@ def _lift(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
     place = scene.place(names["x"])
     grasped = _grasped(scene, place)
     _, gripper_all, _, _ = scene.gripper()
-    geoms, box, h = place.geoms, place.box, numbers["h"]
+    touching_else = codes_except(place.geoms, gripper_all)
+    box, h = place.box, numbers["h"]
     if "reference" in names:
         reference = scene.place(names["reference"]).box
 
@@ -552,7 +554,7 @@ def _lift(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
             return table
 
     def test(data: mujoco.MjData) -> bool:
-        if contact_except(contact_pairs(data), geoms, gripper_all) or not grasped(data):
+        if any_contact(contact_pairs(data), touching_else) or not grasped(data):
             return False
         return bool(box.aabb(data)[0][2] - reference_top(data) > h)
     return test
@@ -602,8 +604,8 @@ def _proximity(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
 
 def _contact_test(scene: _Scene, name: Name) -> Test:
     collision, _, _, _ = scene.gripper()
-    geoms = scene.place(name).geoms
-    return lambda data: any_contact(contact_pairs(data), collision, geoms)
+    codes = pair_codes(collision, scene.place(name).geoms)
+    return lambda data: any_contact(contact_pairs(data), codes)
 
 
 def _contact(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
