@@ -43,9 +43,9 @@ def spec(goal: str, targets: dict[str, float] | None = None, *, init: list[str] 
 
 
 def meta(name: str, low: float, high: float, easy: str, ladder: list[float],
-         sets: str = "goal") -> dict[str, Any]:
+         doc: str = "", sets: str = "goal") -> dict[str, Any]:
     return {"params": [{"name": name, "low": low, "high": high, "easy": easy, "sets": sets,
-                        "doc": f"{name} of the subtask"}],
+                        "doc": doc}],
             "ladder": [{name: v} for v in ladder]}
 
 
@@ -65,10 +65,10 @@ BOWL_SCRIPT_AFTER_REACH_SPEC = [
     spec("(And (Lift white_bowl_1 plate_1) (Align white_bowl_1 plate_1 ?d))", {"d": 0.0},
          horizon=150),
     spec("(On white_bowl_1 plate_1)"),  # no slot: no meta-task call
-    meta("d", 0.0, 0.3, "high", [0.3, 0.2, 0.1, 0.05, 0.0]),
-    meta("a", 0.0, 1.0, "low", [0.0, 0.25, 0.5, 0.75, 1.0]),
-    meta("h", -0.15, 0.2, "low", [-0.15, -0.1, -0.05, 0.0, 0.05]),
-    meta("d", 0.0, 0.3, "high", [0.3, 0.2, 0.1, 0.05, 0.02, 0.0]),
+    meta("d", 0.0, 0.3, "high", [0.3, 0.2, 0.1, 0.05, 0.0], "reach tolerance (m)"),
+    meta("a", 0.0, 1.0, "low", [0.0, 0.25, 0.5, 0.75, 1.0], "required gripper closure"),
+    meta("h", -0.15, 0.2, "low", [-0.15, -0.1, -0.05, 0.0, 0.05], "lift height (m)"),
+    meta("d", 0.0, 0.3, "high", [0.3, 0.2, 0.1, 0.05, 0.02, 0.0], "xy alignment tolerance (m)"),
 ]
 BOWL_PLANNER = subtasks(("reach_bowl", "move the gripper to the white bowl"),
                         ("grasp_bowl", "grasp the white bowl"),
@@ -108,6 +108,8 @@ def test_drawer_end_to_end_plan_loads_and_instantiates(openai_server, make_clien
     assert len(openai_server.chat_requests) == 5 and openai_server.remaining == 0
     text = transcript.read_text()
     assert text.count("— accepted") == 5 and "reach_handle" in text
+    # The second spec and meta-task prompts repeat their system message: written once.
+    assert text.count("(identical to the system message of") == 2
 
 
 def test_white_bowl_end_to_end_plan_loads_and_instantiates(openai_server, make_client, tmp_path):

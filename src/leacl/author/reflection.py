@@ -74,15 +74,30 @@ class Transcript:
         return sum(1 for r in self.rounds if r.index > 0 and stage in (None, r.stage))
 
     def to_markdown(self) -> str:
+        """Every round with its messages, reply and findings.
+
+        A message identical to one shown earlier (the spec writer's system prompt is the same
+        for every subtask) is written as a reference to its first occurrence, which loses
+        nothing and keeps transcripts readable.
+        """
         lines = [f"# {self.title}", ""]
         lines += [f"- {key}: {value}" for key, value in self.header.items()]
+        first_seen: dict[tuple[str, str], str] = {}
         for r in self.rounds:
             verdict = ("accepted" if not r.problems
                        else f"{len(r.problems)} problem(s)")
-            lines += ["", f"## {r.stage}: {r.subject}, round {r.index} — {verdict}"
+            heading = f"{r.stage}: {r.subject}, round {r.index}"
+            lines += ["", f"## {heading} — {verdict}"
                       + (" (cached answer)" if r.cached else ""), ""]
             for message in r.sent:
-                lines += [f"### {message['role']}", "", _fence(message["content"]), ""]
+                key = (message["role"], message["content"])
+                lines += [f"### {message['role']}", ""]
+                if key in first_seen:
+                    lines += [f"(identical to the {message['role']} message of "
+                              f"\"{first_seen[key]}\")", ""]
+                    continue
+                first_seen[key] = heading
+                lines += [_fence(message["content"]), ""]
             lines += ["### reply", "", _fence(r.reply)]
             if r.problems:
                 lines += ["", "### diagnostics", ""] + [f"- {p}" for p in r.problems]
