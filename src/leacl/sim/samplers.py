@@ -89,6 +89,8 @@ _ENTITY_XY_RADIUS = 0.02
 """LIBERO's On(obj, obj) wants body origins within 3 cm in xy; sample inside 2 cm."""
 _DROP_CLEARANCE = 0.003
 """Height (m) above the highest surface under the footprint at which the object is released."""
+_MAX_LIFT = 0.015
+"""Total height (m) a release pose may be raised to clear contacts the rays did not see."""
 _RAY_START_ABOVE = 0.05
 """Rays for On start this far above the support's top."""
 _FOOTPRINT_RAYS = np.array([[0.0, 0.0], [0.7, 0.7], [0.7, -0.7], [-0.7, 0.7], [-0.7, -0.7]])
@@ -626,10 +628,7 @@ class _PlaceConstructor(_Constructor):
             if floor is None:
                 continue
             pose = np.concatenate([[xy[0], xy[1], floor - rel_low[2] + _DROP_CLEARANCE], quat])
-            d.qpos[self._qadr : self._qadr + 7] = pose
-            d.qvel[self._dof : self._dof + 6] = 0.0
-            mujoco.mj_forward(m, d)
-            if not self._touches_anything(d):
+            if self._lift_clear(pose):
                 return pose
         d.qpos[self._qadr : self._qadr + 7] = original
         return None
@@ -675,12 +674,29 @@ class _PlaceConstructor(_Constructor):
             best = start[2] - dist if best is None else max(best, start[2] - dist)
         return best
 
-    def _touches_anything(self, d: mujoco.MjData) -> bool:
-        n = d.ncon
-        if n == 0:
-            return False
-        pairs = d.contact.geom[:n]
-        return bool(np.any(self._geoms[pairs[:, 0]] | self._geoms[pairs[:, 1]]))
+    def _lift_clear(self, pose: np.ndarray) -> bool:
+        """Raise ``pose`` (in place) out of any contact, by at most ``_MAX_LIFT`` in total.
+
+        Rays only see visible geoms; an invisible collision geom (the stove's burner plate has
+        alpha 0) shows up here as a shallow contact and is cleared by lifting. A deep or lateral
+        overlap (a container wall) needs more than the allowance and rejects the pose.
+        """
+        m, d = self._sampler.scene.model, self._sampler.scene.data
+        lifted = 0.0
+        while True:
+            d.qpos[self._qadr : self._qadr + 7] = pose
+            d.qvel[self._dof : self._dof + 6] = 0.0
+            mujoco.mj_forward(m, d)
+            n = d.ncon
+            pairs, dist = d.contact.geom[:n], d.contact.dist[:n]
+            mine = self._geoms[pairs[:, 0]] | self._geoms[pairs[:, 1]]
+            if not mine.any():
+                return True
+            raise_by = max(0.0, -float(dist[mine].min())) + _DROP_CLEARANCE
+            lifted += raise_by
+            if lifted > _MAX_LIFT:
+                return False
+            pose[2] += raise_by
 
     def _settle(self) -> bool:
         """Step physics with all but the object held until it rests; True if it came to rest."""
