@@ -8,6 +8,7 @@ failures, byte-identical replays without a server, and the `leacl plan` command.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -348,3 +349,10 @@ def test_dump_of_authored_plan_round_trips(openai_server, make_client):
     plan = author_plan(DRAWER_GOAL, DRAWER, make_client())
     text = dump_plan(plan)
     assert dump_plan(plan_from_dict(yaml.safe_load(text))) == text
+
+
+def test_docs_worked_example_plan_loads():
+    doc = Path(__file__).resolve().parents[2] / "docs" / "prompts.md"
+    example = doc.read_text(encoding="utf-8").rsplit("```yaml\n", 1)[1].split("```", 1)[0]
+    plan = plan_from_dict(yaml.safe_load(example))
+    assert plan.spec.author == "llm" and plan.spec.target.bddl == BOWL
