@@ -50,22 +50,35 @@ class Mixture:
 
 def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
                    max_iter: int) -> np.ndarray:
-    """k-means++ seeding and Lloyd iterations for every ``k`` at once; (models, n) labels.
+    """Greedy k-means++ seeding and Lloyd iterations for every ``k`` at once; (models, n).
 
-    sklearn's GaussianMixture (what TeachMyAgent calls) initialises EM from k-means labels;
-    so does this, with all candidate ``k`` padded into one (models, k_max, ...) array.
+    sklearn's GaussianMixture (what TeachMyAgent calls) initialises EM from k-means labels, and
+    the initialisation decides which local optimum EM reaches: with plain random seeds, AIC
+    picked 9 components for three clean clusters. So this follows sklearn's KMeans: each new
+    seed is the best of ``2 + log(k)`` candidates drawn in proportion to the squared distance
+    to the seeds so far, then Lloyd steps run until the labels stop changing or ``max_iter``
+    steps (sklearn: 300; EM refines the result anyway, and the seeding is what matters). All
+    candidate ``k`` share one padded (models, k_max, ...) array; squared distances between
+    data points are computed once, so seeding needs no per-step distance computations.
     """
     n = len(x)
     n_models, k_max = len(sizes), int(sizes.max())
-    centers = np.zeros((n_models, k_max, x.shape[1]))
-    centers[:, 0] = x[rng.integers(n, size=n_models)]
-    d2 = ((x[None, :, :] - centers[:, :1, :]) ** 2).sum(axis=-1)
+    trials = 2 + int(math.log(k_max))
+    sq = (x ** 2).sum(axis=1)
+    pairwise = np.maximum(sq[:, None] + sq[None, :] - 2.0 * x @ x.T, 0.0)
+    seeds = np.zeros((n_models, k_max), dtype=int)
+    seeds[:, 0] = rng.integers(n, size=n_models)
+    d2 = pairwise[seeds[:, 0]]
+    rows = np.arange(n_models)
     for j in range(1, k_max):
         cumulative = np.cumsum(d2, axis=1)
-        target = rng.random(n_models) * cumulative[:, -1]
-        pick = np.minimum((cumulative < target[:, None]).sum(axis=1), n - 1)
-        centers[:, j] = x[pick]
-        d2 = np.minimum(d2, ((x[None, :, :] - centers[:, j:j + 1, :]) ** 2).sum(axis=-1))
+        targets = rng.random((n_models, trials)) * cumulative[:, -1:]
+        picks = np.minimum((cumulative[:, None, :] < targets[:, :, None]).sum(axis=2), n - 1)
+        candidate_d2 = np.minimum(d2[:, None, :], pairwise[picks])
+        best = candidate_d2.sum(axis=2).argmin(axis=1)
+        seeds[:, j] = picks[rows, best]
+        d2 = candidate_d2[rows, best]
+    centers = x[seeds]
     padding = np.arange(k_max)[None, :] >= sizes[:, None]
     centers[padding] = 1e100  # padded slots of smaller models: too far away to win a point
     labels = np.full((n_models, n), -1)
@@ -88,7 +101,7 @@ def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
     """Fit one mixture per ``k`` in ``ks`` by EM, all at once, and return the lowest-AIC one.
 
     Mirrors sklearn's ``GaussianMixture(covariance_type="full")`` defaults: k-means
-    initialisation (``kmeans_iter`` Lloyd steps here), ``reg_covar`` added to each covariance,
+    initialisation (at most ``kmeans_iter`` Lloyd steps), ``reg_covar`` added to each covariance,
     stop when the mean log-likelihood per sample changes by less than ``tol`` or after
     ``max_iter`` steps. Work is batched: one matrix product against precomputed features
     ``[x x^T, x, 1]`` gives every component's log-density, models leave the batch as they
