@@ -224,6 +224,28 @@ def test_meta_task_ladder_length_and_undeclared_slot(openai_server, make_client)
     assert "slot ?d is used but not declared in params" in feedback
 
 
+def test_init_slot_becomes_an_init_parameter(openai_server, make_client):
+    reach = spec("(Reach robot0_gripper wooden_cabinet_1_bottom_handle ?d)", {"d": 0.0, "r": 1.0},
+                 init=["(Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)"], start="reset")
+    both = {"params": [
+        {"name": "d", "low": 0.0, "high": 0.3, "easy": "high", "sets": "goal", "doc": "tolerance"},
+        {"name": "r", "low": 0.05, "high": 1.0, "easy": "low", "sets": "init", "doc": "start"}],
+        "ladder": [{"d": 0.3, "r": 0.1}, {"d": 0.2, "r": 0.3}, {"d": 0.1, "r": 0.5},
+                   {"d": 0.05, "r": 0.8}, {"d": 0.0, "r": 1.0}]}
+    openai_server.script(DRAWER_SCRIPT[0], reach, DRAWER_SCRIPT[2], both, DRAWER_SCRIPT[4])
+    plan = author_plan(DRAWER_GOAL, DRAWER, make_client())
+
+    meta_prompt = last_user_message(openai_server.chat_requests[3])
+    assert "`?r`: argument `d` of `Reach` in the init" in meta_prompt
+    # Reach's d is easier when high as a goal; as a start literal, low starts closest.
+    assert 'usually easy = "low"' in meta_prompt and 'sets = "init"; target value 1' in meta_prompt
+    reach_sub = plan.subtasks[0]
+    assert [p.sets for p in reach_sub.spec.params] == ["goal", "init"]
+    easiest = instantiate(reach_sub, reach_sub.spec.ladder[0])
+    assert easiest.init == parse_formula(
+        "(Reach robot0_gripper wooden_cabinet_1_bottom_handle 0.1)")[0:1]
+
+
 def test_sim_check_findings_are_fed_back(openai_server, make_client):
     seen = []
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from leacl.author.llm import LLMClient
-from leacl.author.prompts import load_prompt
+from leacl.author.prompts import Prompt, load_prompt
 from leacl.author.reflection import AuthoringError, Reflector, Transcript
 from leacl.author.scene_description import describe_scene
 from leacl.author.schemas import (
@@ -54,6 +54,8 @@ SimCheck = Callable[[Problem], list[str]]
 """Simulator check of a subtask at its target values: findings, one line each; [] passes."""
 
 MAX_SUBTASKS = 12
+PROMPT_VERSIONS = {"task_planner": 1, "spec_writer": 1, "metatask": 1, "reflection": 1}
+"""The prompt file version each stage uses (`prompts/<name>.v<N>.md`); see docs/prompts.md."""
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")  # as `SubtaskSpec.name`
 
 
@@ -67,12 +69,24 @@ class Slot:
     sets: str  # "goal" or "init"
 
     def describe(self, target: float) -> str:
+        """One line for the meta-task prompt.
+
+        The vocabulary's easy direction is the one that makes the literal easier to satisfy.
+        For a goal that makes the subtask easier; for a start literal it makes the start
+        condition weaker, so the episode starts farther from success: the usual easy end of an
+        init slot is the opposite one, and the line says so.
+        """
         spec = self.param.number
         assert spec is not None  # only numeric parameters take slots
+        if self.sets == "goal":
+            easy = f'easy = "{spec.easier.value}"'
+        else:
+            strict = "low" if spec.easier.value == "high" else "high"
+            easy = (f'usually easy = "{strict}" (the strictest start literal begins episodes '
+                    f'closest to success)')
         return (f"- `?{self.name}`: argument `{self.param.name}` of `{self.predicate}` in the "
                 f"{self.sets}: {spec.meaning} ({spec.unit}, allowed {spec.low:g}..{spec.high:g}); "
-                f"easy = \"{spec.easier.value}\"; sets = \"{self.sets}\"; target value "
-                f"{format_number(target)}")
+                f'{easy}; sets = "{self.sets}"; target value {format_number(target)}')
 
 
 @dataclass(frozen=True)
@@ -119,15 +133,16 @@ def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds:
     if not 2 <= lo <= hi:
         raise ValueError(f"ladder_size must satisfy 2 <= low <= high, got {ladder_size}")
     bddl_ref, scene = _scene(scene_bddl)
+    prompts = {name: load_prompt(name, version) for name, version in PROMPT_VERSIONS.items()}
     record = transcript if transcript is not None else Transcript(title="")
     record.title = f'Authoring transcript: "{goal}"'
     record.header.update({
         "scene": bddl_ref, "model": client.config.model or "", "reflection rounds": str(rounds),
-        "prompts": "task_planner.v1, spec_writer.v1, metatask.v1, reflection.v1",
+        "prompts": ", ".join(p.ref for p in prompts.values()),
         "ladder size": f"{lo}..{hi}",
     })
-    author = _Author(goal, bddl_ref, scene, Reflector(client, record, rounds=rounds),
-                     sim_check, ladder_size)
+    reflector = Reflector(client, record, rounds=rounds, prompt=prompts["reflection"])
+    author = _Author(goal, bddl_ref, scene, prompts, reflector, sim_check, ladder_size)
     try:
         return author.run()
     finally:
@@ -148,11 +163,13 @@ def _scene(ref: str | Path) -> tuple[str, Problem]:
 class _Author:
     """One authoring run: the three stages in order, sharing the scene and the transcript."""
 
-    def __init__(self, goal: str, bddl_ref: str, scene: Problem, reflector: Reflector,
-                 sim_check: SimCheck | None, ladder_size: tuple[int, int]) -> None:
+    def __init__(self, goal: str, bddl_ref: str, scene: Problem, prompts: dict[str, Prompt],
+                 reflector: Reflector, sim_check: SimCheck | None,
+                 ladder_size: tuple[int, int]) -> None:
         self.goal = goal
         self.bddl_ref = bddl_ref
         self.scene = scene
+        self.prompts = prompts
         self.reflector = reflector
         self.sim_check = sim_check
         self.ladder_size = ladder_size
@@ -176,7 +193,7 @@ class _Author:
     # --- stage 1: task planner ------------------------------------------------------------
 
     def _decompose(self) -> list[tuple[str, str]]:
-        messages = load_prompt("task_planner", 1).render(
+        messages = self.prompts["task_planner"].render(
             **self.context, goal=self.goal, max_subtasks=MAX_SUBTASKS)
         data = self.reflector.ask(messages, PLANNER_SCHEMA, PLANNER_SCHEMA_NAME, _check_planner,
                                   stage="planner", subject="decomposition",
@@ -190,7 +207,7 @@ class _Author:
         listing = "\n".join(f"{i + 1}. `{n}`: {t}" for i, (n, t) in enumerate(subtasks))
         previous = "\n".join(f"{i + 1}. `{d.name}`\n{d.spec_text()}"
                              for i, d in enumerate(drafts)) or "(none yet)"
-        messages = load_prompt("spec_writer", 1).render(
+        messages = self.prompts["spec_writer"].render(
             **self.context, control_hz=CONTROL_FREQ, goal=self.goal, subtask_list=listing,
             previous_specs=previous, index=index + 1, name=name, text=text)
         subject = f"subtask {index + 1} '{name}'"
@@ -249,7 +266,7 @@ class _Author:
     def _meta_task(self, index: int, draft: SubtaskDraft,
                    entries: list[dict[str, Any]]) -> dict[str, Any]:
         lo, hi = self.ladder_size
-        messages = load_prompt("metatask", 1).render(
+        messages = self.prompts["metatask"].render(
             goal=self.goal, name=draft.name, text=draft.text, spec=draft.spec_text(),
             slots="\n".join(s.describe(draft.targets[s.name]) for s in draft.slots),
             min_vectors=lo, max_vectors=hi)

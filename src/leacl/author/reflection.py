@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from leacl.author.llm import LLMClient, LLMOutputError, with_feedback
-from leacl.author.prompts import Prompt, load_prompt
+from leacl.author.prompts import Prompt
 from leacl.fileio import atomic_write_text
 
 Check = Callable[[dict[str, Any]], list[str]]
@@ -117,18 +117,19 @@ def _fence(text: str) -> str:
 class Reflector:
     """Runs checked, reflected calls for one authoring run and records them in `transcript`.
 
+    :param prompt: the critique template (`prompts/reflection.v<N>.md`).
     :param rounds: reflection rounds allowed per answer after the first ask (so up to
         `rounds + 1` calls); the same number of JSON repair re-asks is allowed per call.
     """
 
-    def __init__(self, client: LLMClient, transcript: Transcript, *, rounds: int = 3,
-                 prompt: Prompt | None = None) -> None:
+    def __init__(self, client: LLMClient, transcript: Transcript, *, prompt: Prompt,
+                 rounds: int = 3) -> None:
         if rounds < 0:
             raise ValueError(f"rounds must be >= 0, got {rounds}")
         self.client = client
         self.transcript = transcript
         self.rounds = rounds
-        self.prompt = prompt or load_prompt("reflection", 1)
+        self.prompt = prompt
 
     def ask(self, messages: Sequence[Mapping[str, str]], schema: Mapping[str, Any],
             schema_name: str, check: Check, *, stage: str, subject: str,
