@@ -44,7 +44,8 @@ SCENES = {
     "bowl": "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl",
     "ketchup": "libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl",
     "moka": "libero_10/KITCHEN_SCENE3_turn_on_the_stove_and_put_the_moka_pot_on_it.bddl",
-    "mug": "libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl",
+    "mug": ("libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it"
+            ".bddl"),
 }
 
 
@@ -605,3 +606,99 @@ def test_workspace_fixture_resolves_to_the_arena_table(scenes: dict[str, Ctx]) -
     _settle(ctx)
     assert "kitchen_table" in WORKSPACE_FIXTURES
     assert ctx.compile("(Contact kitchen_table)")(ctx.data) is False
+
+
+# --- LIBERO's quirks, reproduced on purpose -----------------------------------------------
+
+
+def _yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_under_rotates_with_r_not_r_transpose() -> None:
+    mat, size = _yaw_matrix(math.radians(25)), np.array([0.075, 0.075, 0.0025])
+    angle = math.radians(20)
+    point = np.array([0.09 * math.cos(angle), 0.09 * math.sin(angle), 0.05])
+    # R·v lies on the box diagonal (inside); the true local offset Rᵀ·v is off the side.
+    assert geometry.libero_under(np.zeros(3), mat, size, point)
+    assert not geometry.libero_under(np.zeros(3), mat.T, size, point)
+
+
+def test_in_box_uses_abs_of_r_times_size_not_the_rotated_extent() -> None:
+    mat, size = _yaw_matrix(math.radians(45)), np.array([0.1, 0.01, 0.05])
+    point = np.array([0.07, 0.0, 0.0])  # inside the rotated box's axis-aligned extent
+    assert not geometry.libero_in_box(np.zeros(3), mat, size, point)
+    assert geometry.inside(-np.abs(mat) @ size, np.abs(mat) @ size, point)
+    below = np.array([0.0, 0.0, -0.055])  # the floor is lowered by 1 cm
+    assert geometry.libero_in_box(np.zeros(3), np.eye(3), size, below)
+
+
+def test_drawer_exactly_shut_is_neither_open_nor_closed(scenes: dict[str, Ctx]) -> None:
+    ctx = scene(scenes, "drawer")
+    _settle(ctx)
+    region = "wooden_cabinet_1_bottom_region"
+    ctx.data.qpos[_joint_adr(ctx, "wooden_cabinet_1_bottom_level")] = 0.0
+    for text in (f"(Open {region})", f"(Close {region})"):
+        assert ctx.compile(text)(ctx.data) is False
+        assert ctx.libero._eval_predicate(libero_state(text)) is False
+    assert ctx.compile(f"(Close {region} 1)")(ctx.data)  # LIBERO+: not Open(x, 0), q >= 0
+
+
+def test_regions_follow_libero_joint_mapping(scenes: dict[str, Ctx]) -> None:
+    """`top_side` sits on the cabinet base, which has no joint: never open, always closed; the
+    microwave's heating region likewise sees no door joint."""
+    ctx = scene(scenes, "drawer")
+    _settle(ctx)
+    for level in ("top", "middle", "bottom"):
+        ctx.data.qpos[_joint_adr(ctx, f"wooden_cabinet_1_{level}_level")] = -0.15
+    assert ctx.compile("(Open wooden_cabinet_1_top_region)")(ctx.data)
+    assert not ctx.compile("(Open wooden_cabinet_1_top_side)")(ctx.data)
+    assert ctx.compile("(Close wooden_cabinet_1_top_side)")(ctx.data)
+    mug = scene(scenes, "mug")
+    _settle(mug)
+    mug.data.qpos[_joint_adr(mug, "microwave_1_microjoint")] = -1.5
+    assert mug.compile("(Open microwave_1)")(mug.data)
+    assert not mug.compile("(Open microwave_1_heating_region)")(mug.data)
+
+
+def test_align_and_proximity_inside_the_goal_box(scenes: dict[str, Ctx]) -> None:
+    ctx = scene(scenes, "ketchup")
+    _hold(ctx, "ketchup_1", 0.0)
+    m, d = ctx.model, ctx.data
+    ketchup = d.xpos[m.body("ketchup_1_main").id].copy()
+    region = m.site("basket_1_contain_region").id
+    basket = ctx.objects["basket_1"]
+    # Move the basket so that its contain region is centred on the held bottle's origin.
+    d.qpos[basket:basket + 3] += ketchup - d.site_xpos[region]
+    mujoco.mj_forward(m, d)
+    assert ctx.compile("(Grasp ketchup_1)")(d)
+    assert ctx.compile("(Align ketchup_1 basket_1_contain_region)")(d)
+    assert ctx.compile("(Proximity ketchup_1 basket_1_contain_region)")(d)
+    assert ctx.compile("(In ketchup_1 basket_1_contain_region)")(d)
+    assert not ctx.compile("(PlaceIn ketchup_1 basket_1_contain_region)")(d)  # still held
+    # Lift over a reference: the bottle's bottom is below the basket's top here.
+    assert not ctx.compile("(Lift ketchup_1 basket_1 0)")(d)
+
+
+def test_contact_and_reach_on_a_handle_site(scenes: dict[str, Ctx]) -> None:
+    """A site's geoms are those of the body that carries it (here the bottom drawer)."""
+    ctx = scene(scenes, "drawer")
+    _settle(ctx)
+    m, d = ctx.model, ctx.data
+    handle = "wooden_cabinet_1_bottom_handle"
+    cab, pos, _ = ctx.fixtures["wooden_cabinet_1"]
+    handle_geom = m.geom("wooden_cabinet_1_g40").id  # the handle's collision box
+    m.body_pos[cab] = pos + (d.site_xpos[ctx.eef_site] - d.geom_xpos[handle_geom])
+    mujoco.mj_forward(m, d)
+    assert ctx.compile(f"(Contact {handle})")(d)
+    assert ctx.compile("(Contact wooden_cabinet_1)")(d)
+    gripper = ctx.libero.robots[0].gripper
+    for level in ("top", "bottom"):
+        drawer = m.body(f"wooden_cabinet_1_cabinet_{level}").id
+        names = [m.geom(g).name for g in range(m.ngeom)
+                 if m.geom_bodyid[g] == drawer and m.geom_group[g] == 0]
+        assert ctx.compile(f"(Contact wooden_cabinet_1_{level}_handle)")(d) == (
+            ctx.libero.check_contact(gripper, names))
+    assert ctx.compile(f"(Reach robot0_gripper {handle})")(d)
+    m.body_pos[cab] = pos

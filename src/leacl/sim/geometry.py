@@ -3,8 +3,9 @@
 Everything that depends only on the model (which geoms belong to what, box half-sizes, bounding
 radii) is computed once when a predicate is compiled; the functions called per evaluation only
 read `MjData` arrays. Contact tests are vectorised over `data.contact.geom[:data.ncon]` with
-boolean geom masks (`pair_codes`), which replaces robosuite's per-contact Python loop with four `geom_id2name`
-calls (40-137 µs for LIBERO's On(obj, obj)) by a few numpy operations.
+boolean geom masks folded into per-geom codes (`pair_codes`): three numpy calls instead of
+robosuite's per-contact Python loop with four `geom_id2name` calls (40-137 µs for LIBERO's
+On(obj, obj)).
 
 The two LIBERO box tests (`libero_in_box`, `libero_under`) reproduce `objects/site_object.py`
 including its quirks; the axis-aligned boxes (`GeomsBox`, `SiteBox`, `VirtualBox`) serve the
@@ -12,8 +13,6 @@ LIBERO+ predicates, which need "is the end effector inside x" for objects and si
 """
 
 from __future__ import annotations
-
-from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -36,7 +35,8 @@ def subtree_bodies(model: mujoco.MjModel, root: int) -> np.ndarray:
     return mask
 
 
-def body_geoms(model: mujoco.MjModel, bodies: np.ndarray, collision_only: bool = True) -> np.ndarray:
+def body_geoms(model: mujoco.MjModel, bodies: np.ndarray,
+               collision_only: bool = True) -> np.ndarray:
     """Boolean geom mask of the geoms attached to the bodies in mask `bodies`.
 
     `collision_only` keeps group-0 geoms, which is exactly robosuite's `contact_geoms` (its XML
@@ -127,14 +127,6 @@ def libero_under(pos: np.ndarray, mat: np.ndarray, size: np.ndarray, point: np.n
 def inside(low: np.ndarray, high: np.ndarray, point: np.ndarray) -> bool:
     """`point` strictly inside the axis-aligned box [low, high] (all given coordinates)."""
     return bool((point > low).all() and (point < high).all())
-
-
-class Box(Protocol):
-    """Something with a world position and an axis-aligned bounding box in the current state."""
-
-    def position(self, data: mujoco.MjData) -> np.ndarray: ...
-
-    def aabb(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]: ...
 
 
 class GeomsBox:
