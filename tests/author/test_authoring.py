@@ -327,6 +327,15 @@ def test_cli_plan_writes_plan_and_transcript(openai_server, tmp_path):
     assert (tmp_path / "plan.llm_calls.jsonl").is_file()
     assert "place_bowl" in result.output and str(out) in result.output
 
+    again = tmp_path / "again" / "plan.yaml"
+    replay = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(again), "--model", "test-model",
+                                 "--cache-mode", "replay"],
+                           env={"LEACL_LLM_CACHE": str(tmp_path / "cache"),
+                                "LEACL_LLM_BASE_URL": ""})
+    assert replay.exit_code == 0, replay.output
+    assert again.read_bytes() == out.read_bytes()
+    assert len(openai_server.chat_requests) == 10
+
 
 def test_cli_plan_without_endpoint_says_how_to_configure(tmp_path):
     result = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(tmp_path / "p.yaml")],
