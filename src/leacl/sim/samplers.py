@@ -68,6 +68,8 @@ _REACH_SPREAD = 0.4
 _REACH_MIN_Z = -0.1
 """Lowest z component of the unit offset: targets below a place mostly put fingers on the
 table."""
+_IK_CANDIDATES = 4
+"""IK solutions (random target and hand turn each) per attempt; one costs ~1.5-4 ms."""
 _IK_ITERS = 80
 _IK_DAMPING = 0.05
 _IK_MAX_STEP = 0.25
@@ -442,7 +444,7 @@ class _ReachConstructor(_Constructor):
         place = self._point(d).copy()
         outward = self._outward(d, place)
         misses = collisions = 0
-        for _ in range(max_attempts):
+        for _ in range(max_attempts * _IK_CANDIDATES):
             offset = self._offset(rng, outward)
             goal_rot = _turned(start_rot, approach, -offset / np.linalg.norm(offset), rng)
             d.qpos[self._qadr] = start
@@ -457,9 +459,9 @@ class _ReachConstructor(_Constructor):
                 return
         d.qpos[self._qadr] = start
         mujoco.mj_forward(m, d)
-        raise ConstructionError(self.text, f"IK left the arm touching the scene {collisions} "
-                                f"times and missed the {self._tolerance:g} m tolerance {misses} "
-                                "times", max_attempts)
+        raise ConstructionError(self.text, f"of {_IK_CANDIDATES} IK solutions per attempt, "
+                                f"{collisions} left the arm touching the scene and {misses} "
+                                f"missed the {self._tolerance:g} m tolerance", max_attempts)
 
     def _outward(self, d: mujoco.MjData, place: np.ndarray) -> np.ndarray:
         """Unit direction of free space at the place: horizontally away from the fixture that
