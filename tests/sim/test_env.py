@@ -107,7 +107,8 @@ def test_bad_actions_raise(env) -> None:
         env.reset(options={"instance": object()})
 
 
-def test_unstable_sim_truncates_and_env_recovers(env) -> None:
+def test_unstable_sim_truncates_and_env_recovers(env, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warning to ./MUJOCO_LOG.TXT
     env.reset(seed=0)
     env.scene.data.qvel[0] = 1e12  # MuJoCo flags and resets a diverged state
     _, reward, terminated, truncated, info = env.step(np.zeros(7))

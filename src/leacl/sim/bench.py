@@ -2,7 +2,10 @@
 
 Each scene is measured in one process, alternating ours / stock / raw-physics rounds so that
 load from other processes on a shared machine hits all three alike; the ratios within a run are
-what matter. Medians over rounds are reported.
+what matter. Medians over rounds are reported. Single-process rates are counted per CPU second
+of the measuring process (``time.process_time``), which is what an idle core would deliver and
+is robust to other jobs on the machine; wall-clock rates are kept alongside. The vector-env
+figure is necessarily wall clock (it measures parallelism).
 """
 
 from __future__ import annotations
@@ -53,6 +56,8 @@ class SceneResult:
     """Stock ``ControlEnv.reset`` as LIBERO ships it (``hard_reset=True``: XML rebuild)."""
     stock_soft_reset_ms: float
     """Stock ``ControlEnv(hard_reset=False).reset`` (still re-samples the placement)."""
+    wall_sps: dict[str, float] = field(default_factory=dict)
+    """The same step rates by wall clock (``ours``, ``nogoal``, ``stock``, ``ceiling``)."""
 
     @property
     def speedup(self) -> float:
@@ -91,19 +96,25 @@ class BenchResult:
         return out
 
 
-def _rate(n: int, fn: Callable[[], None]) -> float:
-    start = time.perf_counter()
+def _rates(n: int, fn: Callable[[], None]) -> tuple[float, float]:
+    """(calls per CPU second, calls per wall second) of ``n`` calls."""
+    cpu, wall = time.process_time(), time.perf_counter()
     for _ in range(n):
         fn()
-    return n / (time.perf_counter() - start)
+    return n / (time.process_time() - cpu), n / (time.perf_counter() - wall)
+
+
+def _wall_rate(n: int, fn: Callable[[], None]) -> float:
+    return _rates(n, fn)[1]
 
 
 def _median_ms(n: int, fn: Callable[[], object]) -> float:
+    """Median CPU milliseconds per call (``process_time`` has ~µs resolution on Linux)."""
     times = []
     for _ in range(n):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return 1e3 * statistics.median(times)
 
 
@@ -113,38 +124,43 @@ def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
 
     env = LiberoEnv(key, horizon=10**9)
     scene, stock = env.scene, env.scene.control_env
+    stock.env.ignore_done = True  # timing runs exceed LIBERO's 1000-step horizon without a reset
     rng = np.random.default_rng(cfg.seed)
     actions = rng.uniform(-0.5, 0.5, size=(cfg.steps, 7))
     init = env.init_states[0] if env.init_states is not None else env.get_sim_state()
     m, d = scene.model, scene.data
 
-    def run_ours() -> float:
+    def run_ours() -> tuple[float, float]:
         env.reset(options={"sim_state": init})
         it = iter(actions)
-        return _rate(cfg.steps, lambda: env.step(next(it)))
+        return _rates(cfg.steps, lambda: env.step(next(it)))
 
-    def run_ours_nogoal() -> float:
+    def run_ours_nogoal() -> tuple[float, float]:
         env.reset(options={"sim_state": init, "goal_fn": lambda _scene: False})
         it = iter(actions)
-        return _rate(cfg.steps, lambda: env.step(next(it)))
+        return _rates(cfg.steps, lambda: env.step(next(it)))
 
-    def run_stock() -> float:
+    def run_stock() -> tuple[float, float]:
         stock.set_init_state(init)
         it = iter(actions)
-        return _rate(cfg.steps, lambda: stock.step(next(it)))
+        return _rates(cfg.steps, lambda: stock.step(next(it)))
 
-    def run_ceiling() -> float:
+    def run_ceiling() -> tuple[float, float]:
         env.reset(options={"sim_state": init})
-        return _rate(cfg.steps, lambda: mujoco.mj_step(m, d, scene.index.n_substeps))
+        return _rates(cfg.steps, lambda: mujoco.mj_step(m, d, scene.index.n_substeps))
 
     run_ours()  # warm-up: numba cache load, LIBERO's first-step work
     run_stock()
-    samples: dict[str, list[float]] = {k: [] for k in ("ours", "nogoal", "stock", "ceiling")}
+    runs = {"ours": run_ours, "nogoal": run_ours_nogoal, "stock": run_stock,
+            "ceiling": run_ceiling}
+    samples: dict[str, list[tuple[float, float]]] = {k: [] for k in runs}
     for _ in range(cfg.rounds):
-        samples["ours"].append(run_ours())
-        samples["nogoal"].append(run_ours_nogoal())
-        samples["stock"].append(run_stock())
-        samples["ceiling"].append(run_ceiling())
+        for name, run in runs.items():
+            samples[name].append(run())
+
+    def cpu(name: str) -> float:
+        return statistics.median(s[0] for s in samples[name])
+
     ours_reset = statistics.median(
         _median_ms(cfg.resets, lambda: env.reset(options={"sim_state": init}))
         for _ in range(cfg.rounds))
@@ -155,13 +171,14 @@ def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
     scene.close()
     return SceneResult(
         scene=key,
-        ours_env_sps=statistics.median(samples["ours"]),
-        ours_env_nogoal_sps=statistics.median(samples["nogoal"]),
-        stock_sps=statistics.median(samples["stock"]),
-        ceiling_sps=statistics.median(samples["ceiling"]),
+        ours_env_sps=cpu("ours"),
+        ours_env_nogoal_sps=cpu("nogoal"),
+        stock_sps=cpu("stock"),
+        ceiling_sps=cpu("ceiling"),
         ours_reset_ms=ours_reset,
         stock_reset_ms=stock_hard,
         stock_soft_reset_ms=stock_soft,
+        wall_sps={k: statistics.median(s[1] for s in v) for k, v in samples.items()},
     )
 
 
@@ -180,7 +197,7 @@ def bench_vec(key: str, cfg: BenchConfig) -> VecResult:
             for a in actions[:20]:
                 venv.step(a)
             it = iter(actions)
-            rates = [_rate(cfg.vec_steps // cfg.rounds, lambda: venv.step(next(it)))
+            rates = [_wall_rate(cfg.vec_steps // cfg.rounds, lambda: venv.step(next(it)))
                      for _ in range(cfg.rounds)]
             return n_envs * statistics.median(rates)
         finally:
@@ -196,7 +213,7 @@ def bench_vec(key: str, cfg: BenchConfig) -> VecResult:
         if terminated or truncated:
             env.reset()
 
-    in_process = _rate(cfg.vec_steps, step)
+    in_process = _wall_rate(cfg.vec_steps, step)
     env.close()
     env.scene.close()
     return VecResult(scene=key, in_process_sps=in_process, one_worker_sps=vec_rate(1),
@@ -217,7 +234,10 @@ def run_bench(cfg: BenchConfig, progress: Callable[[str], None] | None = None) -
 
 
 def format_markdown(result: BenchResult) -> str:
-    """The scenes side by side (one column each), then the vector-env line."""
+    """The scenes side by side (one column each), then the vector-env line.
+
+    Step rates are per CPU second of the measuring process; resets are CPU milliseconds.
+    """
     names = [r.scene for r in result.scenes]
     rows: list[tuple[str, Callable[[SceneResult], str]]] = [
         ("ours: env steps/s (stock goal check)", lambda r: f"{r.ours_env_sps:.0f}"),
@@ -231,6 +251,9 @@ def format_markdown(result: BenchResult) -> str:
         ("ours: soft reset ms", lambda r: f"{r.ours_reset_ms:.3f}"),
         ("stock reset ms (hard, LIBERO default)", lambda r: f"{r.stock_reset_ms:.0f}"),
         ("stock reset ms (hard_reset=False)", lambda r: f"{r.stock_soft_reset_ms:.1f}"),
+        ("wall clock: ours / stock / ceiling steps/s",
+         lambda r: " / ".join(f"{r.wall_sps.get(k, float('nan')):.0f}"
+                              for k in ("ours", "stock", "ceiling"))),
     ]
     lines = ["| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, cell in rows:

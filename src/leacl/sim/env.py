@@ -83,7 +83,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = gym.spaces.Box(
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
         )
-        self._warnings = self.scene.data.warning
         self._steps = 0
 
     # ----------------------------------------------------------------------------- gym API
@@ -122,11 +121,11 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"action must have shape (7,), got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
-        warnings_before = self._warning_count()
+        warnings_before = self.scene.warning_count()
         self.scene.step(action)
         self._steps += 1
         obs = self._observe()
-        if self._warning_count() > warnings_before or not np.all(np.isfinite(obs)):
+        if self.scene.warning_count() > warnings_before or not np.all(np.isfinite(obs)):
             # MuJoCo reset the data itself (bad qpos/qvel/qacc) or the state diverged: end the
             # episode without reward; the next reset() restores a clean state.
             return obs, 0.0, False, True, {"is_success": False, "sim_unstable": True}
@@ -189,9 +188,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
                          lay.n_bodies)
         self._obs[lay.goal_slice] = self._goal_encoding
         return self._obs.copy()
-
-    def _warning_count(self) -> int:
-        return sum(w.number for w in self._warnings)
 
     def _load_init_states(self) -> np.ndarray | None:
         try:

@@ -167,6 +167,9 @@ class Scene:
         self.model: mujoco.MjModel = self.problem.sim.model._model
         self.data: mujoco.MjData = self.problem.sim.data._data
         self.index = _build_index(self.problem, self.model)
+        # MuJoCo's per-kind warning counters (bad qpos/qvel/qacc …), cached because building the
+        # ``data.warning`` list costs ~70 µs a call; growth means the sim diverged.
+        self.warnings: list[mujoco.MjWarningStat] = [w for w in self.data.warning]
         robot = self.problem.robots[0]
         arm = ArmSpec(
             arm_dof_adr=self.index.arm_dof_adr,
@@ -207,6 +210,10 @@ class Scene:
     def step(self, action: np.ndarray) -> None:
         """Advance one 20 Hz control step (25 physics substeps) with a validated 7-D action."""
         self.controller.step(action)
+
+    def warning_count(self) -> int:
+        """Total MuJoCo warnings since the last reset (see :func:`leacl.sim.state.clear_dynamics`)."""
+        return sum(w.number for w in self.warnings)
 
     def check_goal(self) -> bool:
         """LIBERO's own conjunctive goal test, evaluated by the stock problem on our state."""

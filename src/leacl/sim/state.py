@@ -29,7 +29,7 @@ def clear_dynamics(scene: Scene) -> None:
     d.act[:] = 0.0
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
-    for w in d.warning:
+    for w in scene.warnings:
         w.number = 0
 
 
