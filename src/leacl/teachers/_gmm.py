@@ -134,52 +134,56 @@ def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
     resp = np.zeros((len(seg), n))
     resp[(starts[:, None] + labels).ravel(), np.tile(np.arange(n), len(sizes))] = 1.0
     log_w, means, covs = m_step(resp)
+    # Converged models leave the working arrays; their parameters are kept in these.
+    final_log_w, final_means, final_covs = log_w.copy(), means.copy(), covs.copy()
 
     mean_ll = np.full(len(sizes), -np.inf)
-    active = np.arange(len(sizes))
-    is_active = np.ones(len(sizes), dtype=bool)
+    active = np.arange(len(sizes))  # models still iterating
+    comps = np.arange(len(seg))  # their components, indices into the full arrays
+    a_seg, a_starts = seg, starts
     for iteration in range(max_iter + 1):
-        comps = np.flatnonzero(is_active[seg])
-        a_seg = np.repeat(np.arange(len(active)), sizes[active])
-        a_starts = starts_of(sizes[active])
-        chol = np.linalg.cholesky(covs[comps])
-        precision = np.linalg.inv(covs[comps])
-        mu = means[comps]
-        p_mu = np.einsum("cde,ce->cd", precision, mu)
-        const = (log_w[comps] - np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-                 - 0.5 * (dim * _LOG_2PI + np.einsum("cd,cd->c", p_mu, mu)))
+        chol = np.linalg.cholesky(covs)
+        precision = np.linalg.inv(covs)
+        p_mu = np.einsum("cde,ce->cd", precision, means)
+        const = (log_w - np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+                 - 0.5 * (dim * _LOG_2PI + np.einsum("cd,cd->c", p_mu, means)))
         log_p = np.hstack([-0.5 * precision.reshape(-1, dim * dim), p_mu,
                            const[:, None]]) @ features.T
         # Normalise within each model, shifting each point by its overall maximum. Exponents
         # are floored at -600: exp() of numbers that underflow is ~15x slower, and terms below
         # e^-600 cannot matter next to the e^0 of a model's best component. A model whose
         # best component is that far below the overall best is renormalised by its own peak.
-        dens = np.exp(np.maximum(log_p - log_p.max(axis=0), -600.0))
+        shift = log_p.max(axis=0)
+        dens = np.exp(np.maximum(log_p - shift, -600.0))
         total = np.add.reduceat(dens, a_starts, axis=0)
         if total.min() < 1e-250:
-            peak = np.maximum.reduceat(log_p, a_starts, axis=0)
-            dens = np.exp(np.maximum(log_p - peak[a_seg], -600.0))
+            shift = np.maximum.reduceat(log_p, a_starts, axis=0)[a_seg]
+            dens = np.exp(np.maximum(log_p - shift, -600.0))
             total = np.add.reduceat(dens, a_starts, axis=0)
-            log_norm = peak + np.log(total)
+            ll = (shift[a_starts] + np.log(total)).sum(axis=1) / n
         else:
-            log_norm = log_p.max(axis=0) + np.log(total)
-        ll = log_norm.mean(axis=1)
+            ll = (shift + np.log(total)).sum(axis=1) / n
         done = (np.abs(ll - mean_ll[active]) < tol) | (iteration == max_iter)
         mean_ll[active] = ll
-        if done.all():
-            break
-        keep = ~done[a_seg]
-        is_active[active[done]] = False
-        active = active[~done]
-        new_log_w, new_means, new_covs = m_step(dens[keep] / total[a_seg[keep]])
-        comps = comps[keep]
-        log_w[comps], means[comps], covs[comps] = new_log_w, new_means, new_covs
+        if done.any():
+            leaving = done[a_seg]
+            final_log_w[comps[leaving]] = log_w[leaving]
+            final_means[comps[leaving]] = means[leaving]
+            final_covs[comps[leaving]] = covs[leaving]
+            if done.all():
+                break
+            staying = ~leaving
+            comps, dens, total, active = comps[staying], dens[staying], total[~done], active[~done]
+            a_seg = np.repeat(np.arange(len(active)), sizes[active])
+            a_starts = starts_of(sizes[active])
+        log_w, means, covs = m_step(dens / total[a_seg])
 
     n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
     aic = -2.0 * n * mean_ll + 2.0 * n_params
     best = int(np.argmin(aic))
     part = slice(starts[best], starts[best] + sizes[best])
-    return Mixture(np.exp(log_w[part]), means[part] + center, covs[part].copy())
+    return Mixture(np.exp(final_log_w[part]), final_means[part] + center,
+                   final_covs[part].copy())
 
 
 def starts_of(sizes: np.ndarray) -> np.ndarray:

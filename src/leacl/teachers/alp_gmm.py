@@ -54,30 +54,35 @@ class ALPGMMTeacher(MixtureTeacher):
         self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
                        "potential_ks": ks, "alp_buffer": int(alp_buffer)}
         self._init_mixtures()
-        self._units: list[np.ndarray] = []
-        self._perfs: list[float] = []
+        # History rows: at most alp_buffer older episodes, then the current fit_rate batch.
+        self._units = np.zeros((int(alp_buffer) + int(fit_rate), space.ndim))
+        self._perfs = np.zeros(int(alp_buffer) + int(fit_rate))
+        self._n_rows = 0
         self._n_seen = 0
         self._mean_alp = 0.0
 
     def _observe(self, task: Task, performance: float) -> None:
-        self._units.append(task.unit)
-        self._perfs.append(performance)
+        self._units[self._n_rows] = task.unit
+        self._perfs[self._n_rows] = performance
+        self._n_rows += 1
         self._n_seen += 1
         if self._n_seen % self.config["fit_rate"] == 0:
             alp = self._window_alp()
-            self._fit(np.column_stack([np.array(self._units[-len(alp):]), alp]))
+            self._fit(np.column_stack([self._units[self._n_rows - len(alp):self._n_rows], alp]))
             self._mean_alp = float(alp.mean())
-            keep = self.config["alp_buffer"]
-            del self._units[:-keep], self._perfs[:-keep]
+            keep = min(self._n_rows, self.config["alp_buffer"])
+            self._units[:keep] = self._units[self._n_rows - keep:self._n_rows].copy()
+            self._perfs[:keep] = self._perfs[self._n_rows - keep:self._n_rows].copy()
+            self._n_rows = keep
 
     def _window_alp(self) -> np.ndarray:
         """ALP of the last ``fit_rate`` episodes against their predecessors in the window."""
         fit_rate, buffer = self.config["fit_rate"], self.config["alp_buffer"]
-        units = np.array(self._units)
-        perfs = np.array(self._perfs)
-        m = len(units)
+        m = self._n_rows
+        units, perfs = self._units[:m], self._perfs[:m]
         new = np.arange(m - fit_rate, m)
-        dist = ((units[new, None, :] - units[None, :, :]) ** 2).sum(axis=-1)
+        sq = (units ** 2).sum(axis=1)
+        dist = sq[new, None] + sq[None, :] - 2.0 * units[new] @ units.T
         earlier = np.arange(m)[None, :]
         valid = (earlier < new[:, None]) & (earlier >= new[:, None] - buffer)
         dist[~valid] = np.inf
@@ -95,12 +100,18 @@ class ALPGMMTeacher(MixtureTeacher):
         return out
 
     def _algo_state(self) -> dict[str, Any]:
-        return {"units": [u.tolist() for u in self._units], "perfs": list(self._perfs),
+        m = self._n_rows
+        return {"units": self._units[:m].tolist(), "perfs": self._perfs[:m].tolist(),
                 "n_seen": self._n_seen, "mean_alp": self._mean_alp, **self._mixture_state()}
 
     def _load_algo_state(self, state: Mapping[str, Any]) -> None:
-        self._units = [np.asarray(u, dtype=float) for u in state["units"]]
-        self._perfs = [float(p) for p in state["perfs"]]
+        m = len(state["perfs"])
+        self._units[:] = 0.0
+        self._perfs[:] = 0.0
+        if m:
+            self._units[:m] = np.asarray(state["units"], dtype=float)
+            self._perfs[:m] = np.asarray(state["perfs"], dtype=float)
+        self._n_rows = m
         self._n_seen = int(state["n_seen"])
         self._mean_alp = float(state["mean_alp"])
         self._load_mixture_state(state)
