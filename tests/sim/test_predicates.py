@@ -205,8 +205,12 @@ def sample_state(ctx: Ctx, rng: np.random.Generator) -> None:
         if rng.random() < 0.2:
             d.qpos[adr + 3:adr + 7] = _yaw_quat(rng.uniform(-math.pi, math.pi))
     directed = rng.random() < 0.4
-    if directed:  # aim at the goal's own In/On atoms, then let the objects settle
-        for obj, support in ctx.placements:
+    if directed:  # aim at the goal's In/On atoms and one other pair, then let them settle
+        names = list(ctx.objects)
+        extra = (names[rng.integers(len(names))], ctx.targets[rng.integers(len(ctx.targets))])
+        for obj, support in [extra, *ctx.placements]:
+            if obj == support:
+                continue
             adr = ctx.objects[obj]
             d.qpos[adr:adr + 3] = _target_point(ctx, support, rng, spread=0.5)
             d.qpos[adr + 3:adr + 7] = ctx.base_qpos[adr + 3:adr + 7]
