@@ -95,14 +95,17 @@ _MAX_LIFT = 0.015
 """Total height (m) a release pose may be raised to clear contacts the rays did not see."""
 _RAY_START_ABOVE = 0.05
 """Rays for On start this far above the support's top."""
-_FOOTPRINT_RAYS = np.array([[0.0, 0.0], [0.7, 0.7], [0.7, -0.7], [-0.7, 0.7], [-0.7, -0.7]])
-"""Ray offsets as fractions of the object's xy half-extent: centre and four inner corners."""
+_FOOTPRINT_RAYS = np.array([[0.0, 0.0], [0.35, 0.35], [0.35, -0.35], [-0.35, 0.35], [-0.35, -0.35]])
+"""Ray offsets as fractions of the object's xy half-extent: centre and four inner points. Bowls
+and mugs stand on a base narrower than their box; rays near the box edge hit a plate's rim and
+drop the object from too high (it lands tilted and rocks). Whatever the rays miss at the edge
+is cleared by lifting (`_lift_clear`)."""
 _CANDIDATES = 40
 """Cheap collision-checked pose candidates per attempt before one is settled."""
-_SETTLE_MIN, _SETTLE_MAX = 40, 300
+_SETTLE_MIN, _SETTLE_MAX = 40, 500
 """Physics substeps (2 ms) of settling: at least, at most."""
-_SETTLE_SPEED = 0.01
-"""The object counts as settled below this speed (m/s, rad/s)."""
+_SETTLE_SPEED = 0.03
+"""The object counts as settled below this speed (m/s, rad/s); velocities are then zeroed."""
 
 
 class ConstructionError(RuntimeError):
