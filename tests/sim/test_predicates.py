@@ -35,7 +35,8 @@ from leacl.spec.libero_names import WORKSPACE_FIXTURES
 from leacl.spec.model import Problem, Region, atoms
 from leacl.spec.printer import format_formula
 from leacl.spec.reader import load_problem, parse_formula
-from leacl.spec.vocabulary import ARTICULATIONS, PREDICATES
+from leacl.spec.validate import SceneNames
+from leacl.spec.vocabulary import ARTICULATIONS, PREDICATES, ArgKind
 
 pytestmark = pytest.mark.sim
 
@@ -706,3 +707,34 @@ def test_contact_and_reach_on_a_handle_site(scenes: dict[str, Ctx]) -> None:
             ctx.libero.check_contact(gripper, names))
     assert ctx.compile(f"(Reach robot0_gripper {handle})")(d)
     m.body_pos[cab] = pos
+
+
+@pytest.mark.parametrize("key", list(SCENES))
+def test_every_predicate_compiles_on_every_kind_of_name(scenes: dict[str, Ctx], key: str) -> None:
+    """Each predicate with each name of the scene its first parameter accepts (others fixed to
+    the first fitting name), numbers at their defaults and at a mid value: compiles, and
+    evaluates to a bool on a sampled state."""
+    ctx = scene(scenes, key)
+    names = SceneNames.of(ctx.spec)
+    sample_state(ctx, np.random.default_rng(6))
+    compiled = 0
+    for pred in PREDICATES:
+        named = [p for p in pred.params if p.kind not in (ArgKind.NUMBER, ArgKind.EFFECTOR)]
+        pools = [names.names_of_kind(p.kind) for p in named]
+        if any(not pool for pool in pools):
+            continue
+        numbers = [p.number for p in pred.params if p.number is not None]
+        for first in pools[0] if pools else [None]:
+            args = [first, *(pool[0] for pool in pools[1:])] if pools else []
+            for values in ([], [(n.low + n.high) / 2 for n in numbers]):
+                text = "(" + " ".join([pred.name, *args, *(f"{v:g}" for v in values)]) + ")"
+                formula, _ = parse_formula(text)
+                assert formula is not None, text
+                try:
+                    test = compile_formula(formula, ctx.model, ctx.spec)
+                except SpecError as err:  # e.g. (TurnOn cabinet): the validator's business
+                    assert all(d.code == "wrong-kind" for d in err.diagnostics), text
+                    continue
+                assert isinstance(test(ctx.data), bool), text
+                compiled += 1
+    assert compiled > 50
