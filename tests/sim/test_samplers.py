@@ -272,6 +272,24 @@ def test_placed_object_is_settled(key, text, request) -> None:
         assert np.linalg.norm(scene.data.xpos[body] - placed) < 0.005
 
 
+# --- Reset / True -----------------------------------------------------------------------------
+
+
+def test_reset_returns_the_arm_to_rest_and_true_changes_nothing(drawer) -> None:
+    scene, base = drawer
+    sample(scene, base, REACH, 0)
+    fingers = scene.data.qpos[scene.index.gripper_qpos_adr].copy()
+    assert not holds(scene, "(Reset)")
+    before = state.get_flat_state(scene)
+    realize(scene, [literal("(True)")], np.random.default_rng(0))
+    np.testing.assert_array_equal(state.get_flat_state(scene), before)
+    realize(scene, [literal("(Reset)")], np.random.default_rng(0))
+    assert holds(scene, "(Reset)")
+    np.testing.assert_allclose(scene.data.qpos[scene.index.arm_qpos_adr],
+                               scene.index.arm_init_qpos, atol=1e-12)
+    np.testing.assert_array_equal(scene.data.qpos[scene.index.gripper_qpos_adr], fingers)
+
+
 # --- several literals, determinism, errors ----------------------------------------------------
 
 
@@ -299,6 +317,17 @@ def test_same_seed_gives_identical_state(mug, drawer) -> None:
             runs.append(scene.data.qpos.copy())
         np.testing.assert_array_equal(runs[0], runs[1])
         assert not np.array_equal(runs[0], runs[2])
+
+
+def test_conflicting_literals_are_reported_and_rolled_back(drawer) -> None:
+    """Reset is built before Reach, which moves the arm away from rest: the final check catches
+    it, and the scene is back in its base state."""
+    scene, base = drawer
+    state.soft_reset(scene, base)
+    before = state.get_flat_state(scene)
+    with pytest.raises(ConstructionError, match=r"cannot construct \(Reset\): .*undid it"):
+        realize(scene, [literal("(Reset)"), literal(REACH)], np.random.default_rng(0))
+    np.testing.assert_array_equal(state.get_flat_state(scene), before)
 
 
 def test_unconstructible_literal_names_it_and_lists_the_constructible_ones(drawer) -> None:

@@ -153,8 +153,8 @@ class InitSampler:
         self.problem = problem if problem is not None else load_problem(scene.index.bddl_path)
         self.names = SceneNames.of(self.problem)
         model = scene.model
-        robot_root = int(model.body_rootid[model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])]])
         first_link = int(model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])])
+        robot_root = int(model.body_rootid[first_link])
         self.robot_geoms = _geoms_of(model, _subtree(model, robot_root))
         """Every robot geom (arm, gripper, mount): never an obstacle for the robot itself."""
         self.arm_geoms = _geoms_of(model, _subtree(model, first_link))
@@ -610,8 +610,9 @@ class _PlaceConstructor(_Constructor):
         d.qvel[self._dof : self._dof + 6] = 0.0
         mujoco.mj_forward(m, d)
         raise ConstructionError(self.text, f"{blocked} attempts found no collision-free pose in "
-                                f"{_CANDIDATES} candidates each; {unsettled} settled poses failed "
-                                "the predicate", max_attempts)
+                                f"{_CANDIDATES} candidates each; in {unsettled} the object did not "
+                                "come to rest or the predicate was false where it rested (a "
+                                "region may lie above the surface under it)", max_attempts)
 
     def _footprint(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """The object's world-axis bounding box relative to its origin, current orientation."""
@@ -648,7 +649,8 @@ class _PlaceConstructor(_Constructor):
             radius = _ENTITY_XY_RADIUS * np.sqrt(rng.uniform())
             angle = rng.uniform(0.0, 2.0 * np.pi)
             top = _aabb(m, d, self._support_geoms)[1][2]
-            return centre + radius * np.array([np.cos(angle), np.sin(angle)]), top + _RAY_START_ABOVE
+            xy = centre + radius * np.array([np.cos(angle), np.sin(angle)])
+            return xy, float(top + _RAY_START_ABOVE)
         pos = d.site_xpos[self._site]
         frame = d.site_xmat[self._site].reshape(3, 3)
         size = m.site_size[self._site]
@@ -768,7 +770,8 @@ def _geoms_of(model: mujoco.MjModel, bodies: np.ndarray) -> np.ndarray:
     return bodies[model.geom_bodyid] & (model.geom_group == 0)
 
 
-def _aabb(model: mujoco.MjModel, d: mujoco.MjData, geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _aabb(model: mujoco.MjModel, d: mujoco.MjData,
+          geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World axis-aligned box of geoms from MuJoCo's per-geom local boxes (tight for meshes)."""
     rot = d.geom_xmat[geoms].reshape(-1, 3, 3)
     local = model.geom_aabb[geoms]
