@@ -738,3 +738,24 @@ def test_every_predicate_compiles_on_every_kind_of_name(scenes: dict[str, Ctx], 
                 assert isinstance(test(ctx.data), bool), text
                 compiled += 1
     assert compiled > 50
+
+
+def test_a_region_declared_for_libero_plus_handles_uses_the_virtual_site(
+        scenes: dict[str, Ctx]) -> None:
+    """LIBERO+'s BDDLs declare handle regions that only its fork's XML has; with the stock
+    assets they resolve to leacl's virtual site, joints included."""
+    ctx = scene(scenes, "drawer")
+    _settle(ctx)
+    spec = replace(ctx.spec, regions=(*ctx.spec.regions,
+                                      Region("bottom_handle", "wooden_cabinet_1")))
+
+    def holds(text: str) -> bool:
+        formula, _ = parse_formula(text)
+        assert formula is not None
+        return compile_formula(formula, ctx.model, spec)(ctx.data)
+
+    handle = "wooden_cabinet_1_bottom_handle"
+    ctx.data.qpos[_joint_adr(ctx, "wooden_cabinet_1_bottom_level")] = -0.1
+    assert holds(f"(Open {handle} 0.5)") and not holds(f"(Open {handle} 0.8)")
+    assert holds(f"(Reach {handle} 1)") and not holds(f"(Reach {handle})")
+    assert not holds(f"(In akita_black_bowl_1 {handle})")

@@ -52,7 +52,14 @@ from leacl.spec.libero_names import WORKSPACE_FIXTURES
 from leacl.spec.model import And, Atom, Formula, Name, Not, Number, Or, Problem
 from leacl.spec.printer import format_formula
 from leacl.spec.validate import SceneNames, bind_arguments, validate
-from leacl.spec.vocabulary import ARTICULATIONS, Articulation, ArgKind, lookup, virtual_sites_for
+from leacl.spec.vocabulary import (
+    ARTICULATIONS,
+    ArgKind,
+    Articulation,
+    VirtualSite,
+    lookup,
+    virtual_sites_for,
+)
 
 Test = Callable[[mujoco.MjData], bool]
 
@@ -284,22 +291,28 @@ class _Scene:
             body = self.entity_body(name)
             geoms = body_geoms(model, subtree_bodies(model, body))
             return Place(text, GeomsBox(model, body, geoms), geoms)
-        if text in self.names.regions:
-            site = self._id(_SITE, text)
+        site = self._id(_SITE, text)
+        if text in self.names.regions and (site >= 0 or text not in self.names.sites):
             if site < 0:
                 raise self.missing(name, "site")
             target = self.names.regions[text]
             owner = None if self.problem.category_of(target) in WORKSPACE_FIXTURES else target
             box = SiteBox(model, site)
             return Place(text, box, self._body_geoms(box.body), owner)
-        owner = self.names.sites[text]  # validated: the only kind left
+        # A virtual site; also a region that LIBERO+'s BDDL declares for its fork's XML (e.g.
+        # `wooden_cabinet_1_bottom_handle`) but that the stock assets lack.
+        body, spec = self._virtual_site(name)
+        return Place(text, VirtualBox(body, spec.pos, spec.half_size), self._body_geoms(body),
+                     self.names.sites[text])
+
+    def _virtual_site(self, name: Name) -> tuple[int, VirtualSite]:
+        owner = self.names.sites[name.text]
         category = self.names.fixtures[owner]
-        spec = next(s for s in virtual_sites_for(category) if f"{owner}_{s.name}" == text)
+        spec = next(s for s in virtual_sites_for(category) if f"{owner}_{s.name}" == name.text)
         body = self._id(_BODY, f"{owner}_{spec.body}")
         if body < 0:
             raise self.missing(name, f"body '{owner}_{spec.body}'")
-        return Place(text, VirtualBox(body, spec.pos, spec.half_size), self._body_geoms(body),
-                     owner)
+        return body, spec
 
     def _body_geoms(self, body: int) -> np.ndarray:
         only = np.zeros(self.model.nbody, dtype=bool)
@@ -318,11 +331,15 @@ class _Scene:
         if name.text == owner:
             bodies = subtree_bodies(model, root)
             joint_ids = [j for j in range(model.njnt) if bodies[model.jnt_bodyid[j]]]
-        else:
+        elif self._id(_SITE, name.text) >= 0 or name.text not in self.names.sites:
             site = self._id(_SITE, name.text)
             if site < 0:
                 raise self.missing(name, "site")
             joint_ids = _libero_site_joints(model, root, site)
+        else:  # a region standing for a virtual site: the joints of the body carrying it,
+            # which is what LIBERO's mapping gives for the fork's handle and knob sites
+            body, _ = self._virtual_site(name)
+            joint_ids = [j for j in range(model.njnt) if model.jnt_bodyid[j] == body]
         joint_ids = [j for j in joint_ids if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE]
         art = ARTICULATIONS[self.names.fixtures[owner]]
         decreasing = max(art.active_range) <= min(art.rest_range)
@@ -401,7 +418,7 @@ def _false(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
 def _in_test(scene: _Scene, obj: Name, region: Name) -> Test:
     body = scene.entity_body(obj)
     box = scene.place(region).box
-    assert isinstance(box, SiteBox)  # validated: a region
+    assert isinstance(box, (SiteBox, VirtualBox))  # validated: a region
 
     def test(data: mujoco.MjData) -> bool:
         return libero_in_box(box.position(data), box.frame(data), box.half, data.xpos[body])
