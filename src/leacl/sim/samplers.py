@@ -371,7 +371,7 @@ class _JointConstructor(_Constructor):
 
     def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
         m, d = self._sampler.scene.model, self._sampler.scene.data
-        for attempt in range(1, max_attempts + 1):
+        for _ in range(max_attempts):
             chosen = ([self._intervals[int(rng.integers(len(self._intervals)))]] if self._any
                       else self._intervals)
             saved = [d.qpos[j.qpos_adr] for j in chosen]
@@ -384,9 +384,9 @@ class _JointConstructor(_Constructor):
             for j, q in zip(chosen, saved):
                 d.qpos[j.qpos_adr] = q
         mujoco.mj_forward(m, d)
-        raise ConstructionError(self.text, "every sampled joint value left the moved part "
-                                f"inside another body (> {_PENETRATION * 1000:g} mm)",
-                                max_attempts)
+        raise ConstructionError(self.text, "no sampled joint value kept the moved part out of "
+                                f"other bodies (overlap > {_PENETRATION * 1000:g} mm) while "
+                                "satisfying the literal", max_attempts)
 
     def _penetrates(self, d: mujoco.MjData) -> bool:
         """A moved part (drawer, door, knob) sunk into something that is not its own fixture."""
@@ -411,8 +411,8 @@ class _ReachConstructor(_Constructor):
     or above and toward the robot for an object. The hand keeps its start orientation up to two
     sampled changes that decide whether it fits in front of a fixture at all: its approach axis is
     tilted part of the way toward pointing at the place, and it is turned about that axis (a
-    gripper pointing down at a drawer handle 5 cm above the table has no collision-free pose
-    unless its fingers spread parallel to the drawer front). Damped least squares on
+    gripper pointing straight down at the drawer handle 5 cm above the table hits the cabinet in
+    ~95 % of IK solutions, see ``_IK_TILT``). Damped least squares on
     ``mj_jacSite`` of the eef site moves the 7 arm joints within their limits; fingers are
     untouched. A solution is rejected if the arm touches the scene or the predicate still fails.
     """
