@@ -608,9 +608,17 @@ def test_a_declared_region_missing_from_the_model_is_a_spec_error(
 
 def test_workspace_fixture_resolves_to_the_arena_table(scenes: dict[str, Ctx]) -> None:
     ctx = scene(scenes, "bowl")
-    _settle(ctx)
     assert "kitchen_table" in WORKSPACE_FIXTURES
-    assert ctx.compile("(Contact kitchen_table)")(ctx.data) is False
+    contact = ctx.compile("(Contact kitchen_table)")
+    gripper, rng, seen = ctx.libero.robots[0].gripper, np.random.default_rng(7), [0, 0]
+    for _ in range(100):
+        sample_state(ctx, rng)
+        ctx.data.qpos[ctx.arm_adr[1]] += 0.8  # lean forward: the hand often meets the table
+        mujoco.mj_forward(ctx.model, ctx.data)
+        touching = ctx.libero.check_contact(gripper, ["table_collision"])
+        assert contact(ctx.data) == touching
+        seen[touching] += 1
+    assert min(seen) > 0, seen
 
 
 # --- LIBERO's quirks, reproduced on purpose -----------------------------------------------
