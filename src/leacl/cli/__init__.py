@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import typer
 
-from leacl.cli import doctor, spec, tasks
-from leacl.cli import teachers
+from leacl.cli import doctor, plan, spec, tasks, teachers
 from leacl.cli import sim as sim_cli
-from leacl.cli import plan
+from leacl.cli import train as train_cli
 
 app = typer.Typer(
     name="leacl",
@@ -33,6 +32,9 @@ app.add_typer(teachers.app, name="teachers")
 app.add_typer(sim_cli.app, name="sim")
 app.command("doctor")(doctor.doctor)
 app.command("plan")(plan.plan)
+app.command("train")(train_cli.train)
+app.command("evaluate")(train_cli.evaluate)
+app.command("run")(train_cli.run)
 
 
 def main() -> None:

@@ -1,0 +1,75 @@
+"""Everything a training run uses, as one dataclass saved to the run's `config.yaml`."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from leacl.fileio import atomic_write_text
+
+Method = Literal["leacl", "sparse", "no-acl"]
+METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl")
+
+
+@dataclass
+class TrainConfig:
+    """A run's settings. Defaults are the paper's PPO settings (lr 2e-4, 512 steps per update
+    per env, 2x128 MLP actor and critic) and SB3's defaults otherwise."""
+
+    plan: str
+    """Plan file (YAML) or built-in plan key."""
+    out: str
+    """Run directory."""
+    method: Method = "leacl"
+    """leacl: plan subtasks with a teacher; no-acl: plan subtasks at target parameters;
+    sparse: the target goal alone."""
+    teacher: str = "ladder-adr"
+    teacher_hp: dict[str, Any] = field(default_factory=dict)
+    steps: int = 500_000
+    """Total env steps over all subtasks."""
+    seed: int = 0
+    envs: int = 2
+    learning_rate: float = 2e-4
+    n_steps: int = 512
+    batch_size: int = 64
+    net_arch: list[int] = field(default_factory=lambda: [128, 128])
+    success_threshold: float = 0.9
+    """A subtask is done when held-out success at its target parameters reaches this."""
+    eval_episodes: int = 20
+    """Held-out episodes per completion check."""
+    eval_every: int = 10_000
+    """Env steps between completion checks of teachers that cannot say they are at the target."""
+    replay_fraction: float = 0.1
+    """Share of resets that replay an earlier subtask at its target, against forgetting."""
+    start_buffer: int = 2_000
+    """End states kept per subtask to start the next subtask from."""
+    checkpoint_every: int = 20_000
+    """Env steps between checkpoints (a SIGKILL loses at most this much)."""
+    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        for name in ("steps", "envs", "n_steps", "batch_size", "eval_episodes", "eval_every",
+                     "checkpoint_every", "start_buffer"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not 0.0 <= self.replay_fraction < 1.0:
+            raise ValueError(f"replay_fraction must be in [0, 1), got {self.replay_fraction}")
+        if not 0.0 < self.success_threshold <= 1.0:
+            raise ValueError(f"success_threshold must be in (0, 1], got {self.success_threshold}")
+
+    def save(self, path: Path) -> None:
+        atomic_write_text(path, yaml.safe_dump(asdict(self), sort_keys=False))
+
+    @classmethod
+    def load(cls, path: Path) -> "TrainConfig":
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"{path}: unknown config keys {sorted(unknown)}")
+        return cls(**data)

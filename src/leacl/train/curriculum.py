@@ -1,0 +1,163 @@
+"""The trainer's curriculum state: which stage, its teacher, start states, episode results.
+
+Lives in the trainer's process; vector-env workers only run the `EpisodeSpec`s it produces.
+Everything here is resumable: `state_dict()` holds the stage, each teacher's state (with its RNG),
+the start-state buffers and this object's own RNG.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from leacl.plan import instantiate
+from leacl.teachers import Teacher, make
+from leacl.train.episode_env import EpisodeSpec
+from leacl.train.stages import GoalEncoder, Stage
+
+
+@dataclass
+class StageRecord:
+    """What happened in one stage (kept in the run's progress file)."""
+
+    name: str
+    steps: int = 0
+    episodes: int = 0
+    successes: int = 0
+    done: bool = False
+    reason: str = ""  # "mastered" or "budget"
+    eval_success: float | None = None
+    recent: deque = field(default_factory=lambda: deque(maxlen=100))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "steps": self.steps, "episodes": self.episodes,
+                "successes": self.successes, "done": self.done, "reason": self.reason,
+                "eval_success": self.eval_success, "recent": list(self.recent)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "StageRecord":
+        rec = cls(data["name"], data["steps"], data["episodes"], data["successes"], data["done"],
+                  data["reason"], data["eval_success"])
+        rec.recent.extend(data["recent"])
+        return rec
+
+
+class Curriculum:
+    """Produces the next episode for the current stage and consumes finished ones."""
+
+    def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
+                 seed: int, replay_fraction: float, start_buffer: int):
+        self.stages = stages
+        self.encoder = GoalEncoder(stages)
+        self.replay_fraction = replay_fraction
+        self.rng = np.random.default_rng(seed)
+        self.teachers: list[Teacher | None] = [
+            make(teacher, s.subtask.space, seed=seed + s.index, **teacher_hp)
+            if s.use_teacher else None
+            for s in stages
+        ]
+        self.buffers: list[deque[np.ndarray]] = [deque(maxlen=start_buffer) for _ in stages]
+        self.records = [StageRecord(s.name) for s in stages]
+        self.stage = 0
+
+    # --- episodes -----------------------------------------------------------------------
+
+    @property
+    def current(self) -> Stage:
+        return self.stages[self.stage]
+
+    @property
+    def finished(self) -> bool:
+        return self.stage >= len(self.stages)
+
+    def next_episode(self) -> EpisodeSpec:
+        """A training episode: mostly the current stage (teacher-chosen parameters), sometimes
+        an earlier stage at its target so the policy keeps what it learned."""
+        k = min(self.stage, len(self.stages) - 1)
+        if k > 0 and self.rng.random() < self.replay_fraction:
+            return self.episode_for(int(self.rng.integers(k)), None)
+        teacher = self.teachers[k]
+        if teacher is None:
+            return self.episode_for(k, None)
+        task = teacher.sample()
+        return self.episode_for(k, task.params, task.id)
+
+    def episode_for(self, k: int, params: dict[str, float] | None,
+                    task_id: int | None = None) -> EpisodeSpec:
+        """Stage `k` at `params` (None: its target), starting where the plan says."""
+        stage = self.stages[k]
+        values = stage.subtask.target_params if params is None else dict(params)
+        instance = instantiate(stage.subtask, values)
+        sim_state = None
+        if stage.subtask.spec.start == "previous" and k > 0 and self.buffers[k - 1]:
+            pool = self.buffers[k - 1]
+            sim_state = pool[int(self.rng.integers(len(pool)))]
+        return EpisodeSpec(instance, self.encoder.encode(k, values), stage.horizon, k, task_id,
+                           sim_state, values)
+
+    def report(self, info: dict[str, Any], ret: float) -> None:
+        """Feed a finished episode's result to the stage's teacher and buffers."""
+        k = int(info["stage"])
+        success = bool(info.get("is_success", False))
+        rec = self.records[k]
+        rec.episodes += 1
+        rec.successes += success
+        rec.recent.append(float(success))
+        if success and "end_state" in info:
+            self.buffers[k].append(np.asarray(info["end_state"], dtype=np.float64))
+        task_id = info.get("task_id")
+        teacher = self.teachers[k]
+        if task_id is not None and teacher is not None and teacher.is_pending(task_id):
+            teacher.update(task_id, ret, success)
+
+    def target_reached(self) -> bool:
+        """Whether the current stage's teacher says it trains at the target (no teacher: yes)."""
+        teacher = self.teachers[self.stage]
+        if teacher is None:
+            return True
+        return bool(getattr(teacher, "target_reached", True))
+
+    def advance(self, reason: str, eval_success: float | None) -> None:
+        rec = self.records[self.stage]
+        rec.done, rec.reason, rec.eval_success = True, reason, eval_success
+        self.stage += 1
+
+    # --- logging and state --------------------------------------------------------------
+
+    def metrics(self) -> dict[str, float]:
+        out: dict[str, float] = {"curriculum/stage": float(self.stage)}
+        for rec in self.records:
+            if rec.recent:
+                out[f"success/{rec.name}"] = float(np.mean(rec.recent))
+        for stage, teacher in zip(self.stages, self.teachers):
+            if teacher is not None:
+                out.update({f"teacher/{stage.name}/{k}": v for k, v in teacher.metrics().items()})
+        return out
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "stage": self.stage,
+            "rng": self.rng.bit_generator.state,
+            "teachers": [t.state_dict() if t is not None else None for t in self.teachers],
+            "records": [r.as_dict() for r in self.records],
+        }
+
+    def buffers_arrays(self) -> dict[str, np.ndarray]:
+        return {f"stage_{k}": np.array(list(buf)) for k, buf in enumerate(self.buffers)}
+
+    def load_state_dict(self, state: dict[str, Any], buffers: dict[str, np.ndarray]) -> None:
+        self.stage = int(state["stage"])
+        self.rng.bit_generator.state = state["rng"]
+        for teacher, saved in zip(self.teachers, state["teachers"]):
+            if teacher is not None and saved is not None:
+                teacher.load_state_dict(saved)
+                # Episodes in flight when the checkpoint was written never report back.
+                for task_id in teacher.pending():
+                    teacher.cancel(task_id)
+        self.records = [StageRecord.from_dict(r) for r in state["records"]]
+        for k, buf in enumerate(self.buffers):
+            buf.clear()
+            buf.extend(buffers.get(f"stage_{k}", np.zeros((0, 0))))

@@ -1,0 +1,75 @@
+"""Worker-side wrapper: start each episode from a queued specification.
+
+SB3 vector envs reset a finished env inside `step`, before the trainer sees the result, so the
+next episode must already be waiting in the worker. The trainer keeps one episode queued per
+env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, and tags the
+final `info` with the episode's task id, stage and — on success — its end state, which later
+stages start from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from leacl.spec.instance import Instance
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """What one episode is: the instance, where it starts, what the policy is told, its id."""
+
+    instance: Instance
+    goal_encoding: np.ndarray
+    horizon: int
+    stage: int
+    task_id: int | None = None  # the teacher's id, None for replays and evaluation
+    sim_state: np.ndarray | None = None
+    params: dict[str, float] = field(default_factory=dict)
+
+
+class EpisodeEnv(gym.Wrapper):
+    """Runs queued `EpisodeSpec`s on a `LiberoEnv` (in whatever process holds it)."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self._queued: EpisodeSpec | None = None
+        self.current: EpisodeSpec | None = None
+        self._steps = 0
+
+    def queue_episode(self, spec: EpisodeSpec) -> None:
+        """The episode the next reset starts (replacing any not yet started)."""
+        self._queued = spec
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if self._queued is not None:
+            self.current, self._queued = self._queued, None
+        if self.current is None:
+            raise RuntimeError("no episode queued: call queue_episode(spec) before reset()")
+        spec = self.current
+        merged: dict[str, Any] = {"instance": spec.instance, "goal_encoding": spec.goal_encoding}
+        if spec.sim_state is not None:
+            merged["sim_state"] = spec.sim_state
+        merged.update(options or {})
+        self._steps = 0
+        obs, info = self.env.reset(seed=seed, options=merged)
+        info["stage"] = spec.stage
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._steps += 1
+        spec = self.current
+        assert spec is not None, "step() before reset()"
+        if not terminated and self._steps >= spec.horizon:
+            truncated = True
+        if terminated or truncated:
+            info["task_id"] = spec.task_id
+            info["stage"] = spec.stage
+            info["episode_steps"] = self._steps
+            if info.get("is_success"):
+                info["end_state"] = self.env.unwrapped.get_sim_state()
+        return obs, reward, terminated, truncated, info

@@ -1,0 +1,276 @@
+"""Train (or resume) a run: SB3 PPO through the curriculum's stages, with checkpoints.
+
+One `model.learn` covers the whole budget; `CurriculumCallback` moves from stage to stage when
+a stage is done (its teacher is at the target and held-out success at the target parameters
+reaches the threshold) or its share of the budget is spent, and stops training when the last
+stage is done. Run directory layout: see README ("The run directory").
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
+
+from leacl.fileio import atomic_write_text
+from leacl.plan import Plan, builtin_plan_for, dump_plan, load_plan
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint, save_checkpoint
+from leacl.train.config import TrainConfig
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EpisodeEnv
+from leacl.train.stages import Stage, stages_for
+from leacl.train.vec import CurriculumVecEnv
+
+
+@dataclass
+class RunResult:
+    run_dir: Path
+    steps: int
+    wall_s: float
+    stages: list[dict[str, Any]]
+
+
+def resolve_plan(ref: str) -> Path:
+    """A plan file path, or the built-in plan for a catalogue key."""
+    path = Path(ref)
+    if path.is_file():
+        return path
+    builtin = builtin_plan_for(ref)
+    if builtin is None:
+        raise FileNotFoundError(f"no plan file {ref!r} and no built-in plan for that task")
+    return builtin
+
+
+def make_episode_env(bddl: str, horizon: int, goal_dim: int,
+                     render_mode: str | None = None) -> EpisodeEnv:
+    """A `LiberoEnv` wrapped to run queued episodes (module-level so worker processes can
+    unpickle the factory)."""
+    from leacl.sim.env import LiberoEnv
+
+    return EpisodeEnv(LiberoEnv(bddl, horizon=horizon, goal_dim=goal_dim,
+                                render_mode=render_mode))
+
+
+def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int) -> VecEnv:
+    factory = partial(make_episode_env, bddl, horizon, goal_dim)
+    if n_envs == 1:
+        return DummyVecEnv([factory])
+    from leacl.sim.vec_env import LiberoVecEnv
+
+    return LiberoVecEnv([factory] * n_envs)
+
+
+def stage_success(model: PPO, env: EpisodeEnv, curriculum: Curriculum, k: int, episodes: int,
+                  seed: int) -> float:
+    """Held-out success of stage `k` at its target parameters (deterministic policy)."""
+    wins = 0
+    for i in range(episodes):
+        env.queue_episode(curriculum.episode_for(k, None))
+        obs, _ = env.reset(seed=seed + i)
+        while True:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                wins += bool(info.get("is_success"))
+                break
+    return wins / episodes
+
+
+class CurriculumCallback(BaseCallback):
+    """Stage switching, TensorBoard scalars, checkpoints and the progress bar."""
+
+    def __init__(self, config: TrainConfig, run_dir: Path, curriculum: Curriculum,
+                 cvenv: CurriculumVecEnv, eval_env_factory: Any, progress: Progress | None,
+                 stage_start: int, history: list[dict[str, Any]]):
+        super().__init__()
+        self.config = config
+        self.run_dir = run_dir
+        self.curriculum = curriculum
+        self.cvenv = cvenv
+        self._eval_env_factory = eval_env_factory
+        self._eval_env: EpisodeEnv | None = None
+        self.progress = progress
+        self._task = progress.add_task("training", total=config.steps) if progress else None
+        self.stage_start = stage_start
+        self.history = history
+        self._last_eval = -config.eval_every
+        self._last_ckpt = 0
+        self._stop = False
+        self._t0 = time.perf_counter()
+        self._steps0 = 0
+
+    def _on_training_start(self) -> None:
+        self._last_ckpt = self.num_timesteps
+        self._steps0 = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        if self._task is not None and self.n_calls % 64 == 0:
+            self.progress.update(self._task, completed=self.num_timesteps,
+                                 description=f"stage {self._stage_label()}")
+        return not self._stop
+
+    def _on_rollout_end(self) -> None:
+        cur = self.curriculum
+        for key, value in cur.metrics().items():
+            self.logger.record(key, value)
+        lengths = self.cvenv.episode_lengths[-100:]
+        if lengths:
+            self.logger.record("curriculum/episode_length", float(np.mean(lengths)))
+        elapsed = time.perf_counter() - self._t0
+        self.logger.record("time/env_steps_per_s", (self.num_timesteps - self._steps0) / elapsed)
+        self.history.append({"steps": self.num_timesteps, "wall_s": elapsed, **cur.metrics()})
+        if not cur.finished:
+            self._maybe_advance()
+        if cur.finished:
+            self._stop = True
+        if self.num_timesteps - self._last_ckpt >= self.config.checkpoint_every or self._stop:
+            self.checkpoint()
+
+    def _maybe_advance(self) -> None:
+        cur, cfg = self.curriculum, self.config
+        k = cur.stage
+        in_stage = self.num_timesteps - self.stage_start
+        stages_left = len(cur.stages) - k
+        budget = (cfg.steps - self.stage_start) / stages_left
+        if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
+            self._last_eval = self.num_timesteps
+            rate = stage_success(self.model, self._eval(), cur, k, cfg.eval_episodes,
+                                 cfg.seed + 10_000 + self.num_timesteps)
+            self.logger.record(f"eval/{cur.current.name}_success", rate)
+            if rate >= cfg.success_threshold:
+                self._advance("mastered", rate)
+                return
+        if in_stage >= budget and stages_left > 1:
+            self._advance("budget", None)
+
+    def _advance(self, reason: str, rate: float | None) -> None:
+        self.curriculum.advance(reason, rate)
+        self.stage_start = self.num_timesteps
+        self._last_eval = -self.config.eval_every
+        if not self.curriculum.finished:
+            self.cvenv.requeue()
+
+    def _eval(self) -> EpisodeEnv:
+        if self._eval_env is None:
+            self._eval_env = self._eval_env_factory()
+        return self._eval_env
+
+    def _stage_label(self) -> str:
+        cur = self.curriculum
+        return "done" if cur.finished else f"{cur.stage + 1}/{len(cur.stages)} {cur.current.name}"
+
+    def progress_dict(self) -> dict[str, Any]:
+        return {"steps": self.num_timesteps, "stage_start": self.stage_start,
+                "stage": self.curriculum.stage, "finished": self.curriculum.finished,
+                "records": [r.as_dict() for r in self.curriculum.records]}
+
+    def checkpoint(self) -> None:
+        save_checkpoint(self.run_dir, self.num_timesteps, self.model,
+                        self.curriculum.state_dict(), self.curriculum.buffers_arrays(),
+                        self.progress_dict())
+        atomic_write_text(self.run_dir / "history.json", json.dumps(self.history))
+        self._last_ckpt = self.num_timesteps
+
+    def _on_training_end(self) -> None:
+        if self._eval_env is not None:
+            self._eval_env.close()
+
+
+def train(config: TrainConfig, *, resume: bool = False, console: Console | None = None,
+          show_progress: bool = True) -> RunResult:
+    """Run `config` into `config.out`; with `resume`, continue from its latest checkpoint."""
+    run_dir = Path(config.out)
+    ckpt = latest_checkpoint(run_dir)
+    if resume:
+        if ckpt is None:
+            raise FileNotFoundError(f"{run_dir} has no checkpoint to resume from")
+        config = TrainConfig.load(run_dir / "config.yaml")
+        plan = load_plan(run_dir / "plan.yaml")
+    else:
+        if ckpt is not None:
+            raise FileExistsError(f"{run_dir} already holds a run; use --resume to continue it "
+                                  "or choose another --out")
+        plan = load_plan(resolve_plan(config.plan))
+        run_dir.mkdir(parents=True, exist_ok=True)
+        config.save(run_dir / "config.yaml")
+        atomic_write_text(run_dir / "plan.yaml", dump_plan(plan))
+    stages = stages_for(plan, config.method)
+    curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
+                            seed=config.seed, replay_fraction=config.replay_fraction,
+                            start_buffer=config.start_buffer)
+    history: list[dict[str, Any]] = []
+    stage_start = 0
+    if resume:
+        assert ckpt is not None
+        state, buffers, progress_state = read_checkpoint(ckpt)
+        curriculum.load_state_dict(state, buffers)
+        stage_start = int(progress_state["stage_start"])
+        history_file = run_dir / "history.json"
+        if history_file.is_file():
+            history = [h for h in json.loads(history_file.read_text())
+                       if h["steps"] <= progress_state["steps"]]
+    bddl, horizon = str(plan.bddl_path), max(s.horizon for s in stages)
+    goal_dim = curriculum.encoder.dim
+    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs))
+    cvenv = CurriculumVecEnv(venv, curriculum)
+    if resume:
+        model = PPO.load(ckpt / "model.zip", env=cvenv, device=config.device)
+    else:
+        model = _new_model(config, cvenv, run_dir)
+    start = time.perf_counter()
+    console = console or Console()
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(),
+               TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),
+               TextColumn("ETA"), TimeRemainingColumn())
+    progress = Progress(*columns, console=console, disable=not show_progress)
+    callback = CurriculumCallback(config, run_dir, curriculum, cvenv,
+                                  partial(make_episode_env, bddl, horizon, goal_dim),
+                                  progress, stage_start, history)
+    try:
+        with progress:
+            remaining = max(config.steps - model.num_timesteps, 0)
+            if remaining and not curriculum.finished:
+                model.learn(total_timesteps=remaining, callback=callback,
+                            reset_num_timesteps=False, tb_log_name="ppo")
+    finally:
+        cvenv.close()
+    _finish(run_dir, model, curriculum, callback, stages)
+    return RunResult(run_dir, model.num_timesteps, time.perf_counter() - start,
+                     [r.as_dict() for r in curriculum.records])
+
+
+def _new_model(config: TrainConfig, env: VecEnv, run_dir: Path) -> PPO:
+    return PPO(
+        "MlpPolicy", env, learning_rate=config.learning_rate, n_steps=config.n_steps,
+        batch_size=config.batch_size, seed=config.seed, device=config.device, verbose=0,
+        tensorboard_log=str(run_dir / "tensorboard"),
+        policy_kwargs={"net_arch": {"pi": list(config.net_arch), "vf": list(config.net_arch)}},
+    )
+
+
+def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, callback: CurriculumCallback,
+            stages: list[Stage]) -> None:
+    """Final checkpoint, final model and the stage records (budget-exhausted stages marked)."""
+    for k in range(curriculum.stage, len(stages)):
+        rec = curriculum.records[k]
+        if not rec.done:
+            rec.reason = "budget"
+    callback.checkpoint()
+    model.save(run_dir / "final" / "model.zip")
+    summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
+               "encoder_dim": curriculum.encoder.dim}
+    atomic_write_text(run_dir / "final" / "summary.json", json.dumps(summary, indent=2))
+
+
+def load_run(run_dir: Path) -> tuple[TrainConfig, Plan]:
+    return TrainConfig.load(run_dir / "config.yaml"), load_plan(run_dir / "plan.yaml")

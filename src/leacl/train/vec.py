@@ -1,0 +1,48 @@
+"""Trainer-side VecEnv wrapper: hands finished episodes to the curriculum, queues the next.
+
+Each env always has one episode running and one queued (see `episode_env`). When an env reports
+done, the episode that just started there is the one queued before, so we queue a fresh one for
+after it. Returns are summed here (rewards are sparse, so the return is the success flag).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from leacl.train.curriculum import Curriculum
+
+
+class CurriculumVecEnv(VecEnvWrapper):
+    def __init__(self, venv: VecEnv, curriculum: Curriculum):
+        super().__init__(venv)
+        self.curriculum = curriculum
+        self._returns = np.zeros(self.num_envs, dtype=np.float64)
+        self.episode_lengths: list[int] = []
+
+    def reset(self) -> np.ndarray:
+        for i in range(self.num_envs):
+            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+        obs = self.venv.reset()
+        for i in range(self.num_envs):
+            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+        self._returns[:] = 0.0
+        return obs
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._returns += rewards
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            self.curriculum.report(info, float(self._returns[i]))
+            self.curriculum.records[int(info["stage"])].steps += int(info.get("episode_steps", 0))
+            self.episode_lengths.append(int(info.get("episode_steps", 0)))
+            info.pop("end_state", None)  # large and only the curriculum needs it
+            self._returns[i] = 0.0
+            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+        return obs, rewards, dones, infos
+
+    def requeue(self) -> None:
+        """Replace every env's queued episode (after the stage changed)."""
+        for i in range(self.num_envs):
+            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
