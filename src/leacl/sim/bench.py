@@ -49,7 +49,7 @@ class SceneResult:
     stock_sps: float
     """Stock ``ControlEnv.step`` (robosuite controller, observables, goal check twice)."""
     ceiling_sps: float
-    """Raw physics: ``mj_step(model, data, 25)`` per env step, controls held."""
+    """Raw physics: ``mj_step(model, data, 25)`` per env step, replaying our controls (held)."""
     ours_reset_ms: float
     """``LiberoEnv.reset`` from a LIBERO init state (soft: state writes + ``mj_forward``)."""
     stock_reset_ms: float
@@ -145,11 +145,27 @@ def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
         it = iter(actions)
         return _rates(cfg.steps, lambda: stock.step(next(it)))
 
+    # The ceiling replays our controls (held for each env step) so it visits the same contact
+    # states as our run; holding one arbitrary control for 300 steps flings the arm around.
+    controls = np.zeros((cfg.steps, m.nu))
+
+    def record_controls() -> None:
+        env.reset(options={"sim_state": init})
+        for i, action in enumerate(actions):
+            env.step(action)
+            controls[i] = d.ctrl
+
     def run_ceiling() -> tuple[float, float]:
         env.reset(options={"sim_state": init})
-        return _rates(cfg.steps, lambda: mujoco.mj_step(m, d, scene.index.n_substeps))
+        it = iter(controls)
 
-    run_ours()  # warm-up: numba cache load, LIBERO's first-step work
+        def step() -> None:
+            d.ctrl[:] = next(it)
+            mujoco.mj_step(m, d, scene.index.n_substeps)
+
+        return _rates(cfg.steps, step)
+
+    record_controls()  # also the warm-up: numba cache load, first-step work
     run_stock()
     runs = {"ours": run_ours, "nogoal": run_ours_nogoal, "stock": run_stock,
             "ceiling": run_ceiling}

@@ -17,10 +17,36 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
+import llvmlite.binding
 import mujoco
 import numba
 import numpy as np
+from numba import types
+
+
+def _load_libmujoco() -> None:
+    """Expose the MuJoCo C library that the ``mujoco`` bindings already loaded to numba.
+
+    Compiled code then calls ``mj_step1``/``mj_step2``/``mj_jacSite``/``mj_fullM`` by symbol name
+    (so ``cache=True`` stays valid across processes), and a whole env step runs without
+    returning to Python: 25 substeps x 5 calls of Python glue cost ~10% of the physics.
+    """
+    package = Path(mujoco.__file__).parent
+    candidates = sorted(package.glob("libmujoco.so*")) + sorted(package.glob("libmujoco*.dylib"))
+    if not candidates:
+        raise ImportError(f"MuJoCo's shared library was not found next to {mujoco.__file__}")
+    llvmlite.binding.load_library_permanently(str(candidates[0]))
+
+
+_load_libmujoco()
+# Pointers travel as intp: same calling convention as `T*` on every platform MuJoCo supports.
+_mj_step1 = types.ExternalFunction("mj_step1", types.void(types.intp, types.intp))
+_mj_step2 = types.ExternalFunction("mj_step2", types.void(types.intp, types.intp))
+_mj_jac_site = types.ExternalFunction(
+    "mj_jacSite", types.void(types.intp, types.intp, types.intp, types.intp, types.intc))
+_mj_full_m = types.ExternalFunction("mj_fullM", types.void(types.intp, types.intp, types.intp))
 
 #: robosuite 1.4 ``controllers/config/osc_pose.json`` as LIBERO loads it (``OSC_POSE``).
 OSC_POS_SCALE = 0.05
@@ -126,6 +152,18 @@ def _cholesky_solve(chol: np.ndarray, rhs: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
+def _matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Small dense product by plain loops (BLAS call overhead dominates at 7x6)."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            aik = a[i, k]
+            for j in range(b.shape[1]):
+                out[i, j] += aik * b[k, j]
+    return out
+
+
+@numba.njit(cache=True)
 def _spd_inverse(a: np.ndarray) -> np.ndarray:
     """Inverse of a small SPD matrix; ``pinv`` (robosuite's choice) when near singular."""
     n = a.shape[0]
@@ -158,7 +196,8 @@ def _osc_substep(
     Reads the kinematics left by ``mj_step1`` plus ``jac`` (``mj_jacSite``, rows 0-2 translational,
     3-5 rotational) and ``full_m`` (``mj_fullM``); writes ``ctrl`` for the arm and the fingers.
     The linear algebra of ``control_utils.opspace_matrices`` is done with small hand-written
-    Cholesky solves instead of ``inv``/``pinv`` calls into LAPACK, which cost 3x the physics.
+    loops and Cholesky solves instead of ``inv``/``pinv``/``dot`` calls into LAPACK/BLAS, whose
+    call overhead at these sizes costs more than the physics.
     """
     site = idx[_I_SITE]
     ee_pos = site_xpos[site]
@@ -182,48 +221,61 @@ def _osc_substep(
         for c in range(n):
             mass[r, c] = full_m[idx[_I_DOF + r], idx[_I_DOF + c]]
 
-    kp = params[_P_KP:_P_KD]
-    kd = params[_P_KD:_P_Q0]
-    goal_ori = state[_S_ORI:_S_GRIP].reshape((3, 3))
-    ori_error = 0.5 * (
-        np.cross(ee_ori[:, 0], goal_ori[:, 0])
-        + np.cross(ee_ori[:, 1], goal_ori[:, 1])
-        + np.cross(ee_ori[:, 2], goal_ori[:, 2])
-    )
     desired = np.empty(6)
     for k in range(3):
-        desired[k] = (state[_S_POS + k] - ee_pos[k]) * kp[k] + (-vel[k]) * kd[k]
-        desired[3 + k] = ori_error[k] * kp[3 + k] + (-vel[3 + k]) * kd[3 + k]
+        # orientation_error: 0.5 * sum_i cross(current[:, i], goal[:, i])
+        a, b = (k + 1) % 3, (k + 2) % 3
+        ori_error = 0.0
+        for i in range(3):
+            ori_error += (ee_ori[a, i] * state[_S_ORI + 3 * b + i]
+                          - ee_ori[b, i] * state[_S_ORI + 3 * a + i])
+        ori_error *= 0.5
+        desired[k] = ((state[_S_POS + k] - ee_pos[k]) * params[_P_KP + k]
+                      + (-vel[k]) * params[_P_KD + k])
+        desired[3 + k] = ori_error * params[_P_KP + 3 + k] + (-vel[3 + k]) * params[_P_KD + 3 + k]
 
     # control_utils.opspace_matrices: X = M^-1 J^T, Lambda^-1 = J X, blocks for pos / ori.
     chol = mass.copy()
-    x = j_full.T.copy()
+    x = np.ascontiguousarray(j_full.T)
     if _cholesky_inplace(chol):
         _cholesky_solve(chol, x)
     else:
         x = np.ascontiguousarray(np.dot(np.linalg.inv(mass), j_full.T.copy()))
-    lambda_full_inv = np.dot(j_full, x)
+    lambda_full_inv = _matmul(j_full, x)
     lambda_full = _spd_inverse(lambda_full_inv)
     lambda_pos = _spd_inverse(lambda_full_inv[0:3, 0:3].copy())
     lambda_ori = _spd_inverse(lambda_full_inv[3:6, 3:6].copy())
-    j_bar = np.dot(x, lambda_full)
-    nullspace = np.eye(n) - np.dot(j_bar, j_full)
+    j_bar = _matmul(x, lambda_full)
+    # nullspace = I - Jbar J ; decoupled wrench = [Lambda_pos F, Lambda_ori T]
+    nullspace = _matmul(j_bar, j_full)
+    for r in range(n):
+        for c in range(n):
+            nullspace[r, c] = (1.0 if r == c else 0.0) - nullspace[r, c]
+    wrench = np.empty(6)
+    for r in range(3):
+        f, t = 0.0, 0.0
+        for c in range(3):
+            f += lambda_pos[r, c] * desired[c]
+            t += lambda_ori[r, c] * desired[3 + c]
+        wrench[r], wrench[3 + r] = f, t
 
-    wrench = np.concatenate(
-        (np.dot(lambda_pos, desired[0:3]), np.dot(lambda_ori, desired[3:6]))
-    )
-    torques = np.dot(j_full.T, wrench)
     # control_utils.nullspace_torques (critically damped joint PD towards the rest pose)
     joint_kv = np.sqrt(NULLSPACE_KP) * 2
     err = np.empty(n)
     for c in range(n):
-        q = qpos[idx[_I_QPOS + c]]
-        qd = qvel[idx[_I_DOF + c]]
-        err[c] = NULLSPACE_KP * (params[_P_Q0 + c] - q) - joint_kv * qd
-    torques += np.dot(nullspace.T, np.dot(mass, err))
-
+        err[c] = (NULLSPACE_KP * (params[_P_Q0 + c] - qpos[idx[_I_QPOS + c]])
+                  - joint_kv * qvel[idx[_I_DOF + c]])
+    pose_torques = np.zeros(n)
+    for r in range(n):
+        for c in range(n):
+            pose_torques[r] += mass[r, c] * err[c]
     for c in range(n):
-        tau = torques[c] + qfrc_bias[idx[_I_DOF + c]]
+        tau = 0.0
+        for r in range(6):
+            tau += j_full[r, c] * wrench[r]
+        tau += qfrc_bias[idx[_I_DOF + c]]
+        for r in range(n):
+            tau += nullspace[r, c] * pose_torques[r]
         ctrl[idx[_I_ACT + c]] = min(max(tau, params[_P_TLO + c]), params[_P_THI + c])
 
     # PandaGripper.format_action + Manipulator.grip_action
@@ -233,6 +285,42 @@ def _osc_substep(
         g = min(max(state[_S_GRIP + k] + step, -1.0), 1.0)
         state[_S_GRIP + k] = g
         ctrl[idx[_I_GACT + k]] = params[_P_GB + k] + params[_P_GW + k] * g
+
+
+@numba.njit(cache=True)
+def _control_step(
+    model_ptr: int,
+    data_ptr: int,
+    n_substeps: int,
+    action: np.ndarray,
+    jac: np.ndarray,
+    full_m: np.ndarray,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    qfrc_bias: np.ndarray,
+    site_xpos: np.ndarray,
+    site_xmat: np.ndarray,
+    ctrl: np.ndarray,
+    state: np.ndarray,
+    params: np.ndarray,
+    idx: np.ndarray,
+) -> None:
+    """One env step: per substep ``mj_step1`` -> Jacobian + mass matrix -> OSC -> ``mj_step2``.
+
+    The array arguments are views of the ``MjData`` behind ``data_ptr`` (or our buffers), so the
+    kernel reads what the C calls just computed.
+    """
+    nv = qvel.shape[0]
+    jacp = jac.ctypes.data
+    jacr = jacp + 3 * nv * jac.itemsize
+    site = idx[_I_SITE]
+    for i in range(n_substeps):
+        _mj_step1(model_ptr, data_ptr)
+        _mj_jac_site(model_ptr, data_ptr, jacp, jacr, site)
+        _mj_full_m(model_ptr, data_ptr, full_m.ctypes.data)
+        _osc_substep(i == 0, action, jac, full_m, qpos, qvel, qfrc_bias, site_xpos, site_xmat,
+                     ctrl, state, params, idx)
+        _mj_step2(model_ptr, data_ptr)
 
 
 @dataclass(frozen=True)
@@ -258,8 +346,11 @@ class ArmSpec:
 class OscController:
     """Steps an ``MjModel``/``MjData`` pair by one 20 Hz action with per-substep OSC_POSE.
 
-    Array views into ``data`` are cached at construction; ``data`` must therefore never be
-    replaced (state is restored by writing into it, see :mod:`leacl.sim.state`).
+    Array views into ``data`` and the struct addresses are cached at construction; ``data``
+    must therefore never be replaced (state is restored by writing into it, see
+    :mod:`leacl.sim.state`). A MuJoCo *error* (not a warning) inside the compiled loop cannot
+    be turned into a Python exception; MuJoCo raises those only for broken models or an
+    exhausted arena (LIBERO's arena is 5000 contacts).
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, arm: ArmSpec, n_substeps: int):
@@ -296,8 +387,6 @@ class OscController:
         self._site = int(arm.eef_site_id)
         self.state = np.zeros(_S_END)
         self._jac = np.zeros((6, model.nv))
-        self._jacp = self._jac[0:3]
-        self._jacr = self._jac[3:6]
         self._full_m = np.zeros((model.nv, model.nv))
         self._action = np.zeros(7)
         # Cached views: MjData attribute access allocates a new numpy wrapper each time.
@@ -307,6 +396,9 @@ class OscController:
         self._site_xpos = data.site_xpos
         self._site_xmat = data.site_xmat
         self._ctrl = data.ctrl
+        # Raw struct addresses for the compiled loop; valid while model/data live (self holds them).
+        self._model_ptr = model._address
+        self._data_ptr = data._address
         self.resync()
 
     @property
@@ -335,17 +427,8 @@ class OscController:
     def step(self, action: np.ndarray) -> None:
         """Apply one 7-D action (validated by the caller) for ``n_substeps`` physics steps."""
         self._action[:] = action
-        m, d = self.model, self.data
-        step1, step2 = mujoco.mj_step1, mujoco.mj_step2
-        jac_site, full_m = mujoco.mj_jacSite, mujoco.mj_fullM
-        kernel = _osc_substep
-        for i in range(self.n_substeps):
-            step1(m, d)
-            jac_site(m, d, self._jacp, self._jacr, self._site)
-            full_m(m, d, self._full_m)
-            kernel(
-                i == 0, self._action, self._jac, self._full_m, self._qpos, self._qvel,
-                self._qfrc_bias, self._site_xpos, self._site_xmat, self._ctrl, self.state,
-                self._params, self._idx,
-            )
-            step2(m, d)
+        _control_step(
+            self._model_ptr, self._data_ptr, self.n_substeps, self._action, self._jac,
+            self._full_m, self._qpos, self._qvel, self._qfrc_bias, self._site_xpos,
+            self._site_xmat, self._ctrl, self.state, self._params, self._idx,
+        )
