@@ -228,8 +228,9 @@ def sample_state(ctx: Ctx, rng: np.random.Generator) -> None:
 
 
 def stock_atoms(ctx: Ctx) -> list[str]:
-    """Every goal atom plus In/On of each object against each region and entity, Up of each
-    object, and the open/close (on/off) pair of each articulated fixture and its regions."""
+    """Every goal atom plus In/On of each object against each region and entity, In of each
+    fixture in each region, Up of each object, and the open/close (on/off) pair of each
+    articulated fixture and its regions."""
     lib, spec = ctx.libero, ctx.spec
     assert spec.goal is not None
     texts = [format_formula(a) for a in atoms(spec.goal)]
@@ -239,6 +240,9 @@ def stock_atoms(ctx: Ctx) -> list[str]:
         for region in lib.object_sites_dict:
             texts += [f"(In {obj} {region})", f"(On {obj} {region})"]
         texts += [f"(On {obj} {other})" for other in entities if other != obj]
+    for fixture in lib.fixtures_dict:  # fixtures are entities too
+        texts += [f"(In {fixture} {r})" for r in lib.object_sites_dict]
+        texts += [f"(On {fixture} {obj})" for obj in lib.objects_dict]
     for fixture in lib.fixtures_dict:
         art = ARTICULATIONS[spec.category_of(fixture)]
         active, rest = art.predicates

@@ -14,9 +14,13 @@ Semantics:
   TurnOn/TurnOff use LIBERO's strict/non-strict comparisons, "any joint" for Open/TurnOn and
   "all joints" for Close/TurnOff, and LIBERO's site→joint mapping (including the parts it
   cannot see, whose regions then have no joint at all).
-* Atoms with a fraction, and every LIBERO+ predicate, follow `reference/libero_plus.md` §2b.
-  `(Open x 1)` is therefore LIBERO+'s strict rule and `(Close x 1)` is `not (Open x 0)`: they
-  differ from the one-argument stock forms only exactly on a threshold (a drawer at 0.0).
+* Atoms with a fraction, and every LIBERO+ predicate, follow `reference/libero_plus.md` §2b:
+  Open/TurnOn(x, f) compare strictly against f·open-edge + (1−f)·closed-edge, and
+  Close/TurnOff(x, f) = not Open/TurnOn(x, 1−f). With f = 1 they differ from the stock
+  one-argument forms only exactly on a threshold: a drawer at 0.0 is `(Close x 1)` but not
+  `(Close x)`; a knob at 0.5 is `(TurnOn x)` but not `(TurnOn x 1)`. Stock goals keep stock
+  answers because the one-argument forms are LIBERO's.
+* `PrintJointState` returns True, as LIBERO's does (without printing).
 
 Naming conventions of LIBERO's built models, relied on here: an object's root body is
 `<name>_main`; a region is the site `<target>_<region>`; fixture joints and bodies carry the
