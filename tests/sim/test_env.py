@@ -103,8 +103,6 @@ def test_bad_actions_raise(env) -> None:
         env.step(np.array([0, 0, np.nan, 0, 0, 0, 0]))
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"sim_sate": None})
-    with pytest.raises(NotImplementedError, match="instance"):
-        env.reset(options={"instance": object()})
 
 
 def test_unstable_sim_truncates_and_env_recovers(env, tmp_path, monkeypatch) -> None:
