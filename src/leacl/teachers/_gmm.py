@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 from leacl.teachers.base import Teacher
 
@@ -95,9 +96,28 @@ def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
     return labels
 
 
-def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator, *,
-                     max_iter: int = 100, tol: float = 1e-3, reg_covar: float = 1e-6,
-                     kmeans_iter: int = 10) -> Mixture:
+_BLAS: ThreadpoolController | None = None
+
+
+def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
+                     **options: Any) -> Mixture:
+    """:func:`_fit_best_mixture` with BLAS held to one thread.
+
+    The matrices are tiny (components x a few hundred points); a multithreaded BLAS spends more
+    on waking and spinning threads than on arithmetic, and competes with the trainer for cores:
+    a 250-point refit measured 45 ms with OpenBLAS's default threads and 10 ms with one. The
+    controller is created once (threadpoolctl, a scikit-learn dependency); limiting costs ~10 us.
+    """
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    with _BLAS.limit(limits=1, user_api="blas"):
+        return _fit_best_mixture(x, ks, rng, **options)
+
+
+def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator, *,
+                      max_iter: int = 100, tol: float = 1e-3, reg_covar: float = 1e-6,
+                      kmeans_iter: int = 10) -> Mixture:
     """Fit one mixture per ``k`` in ``ks`` by EM, all at once, and return the lowest-AIC one.
 
     Mirrors sklearn's ``GaussianMixture(covariance_type="full")`` defaults: k-means
