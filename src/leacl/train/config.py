@@ -49,6 +49,8 @@ class TrainConfig:
     checkpoint_every: int = 20_000
     """Env steps between checkpoints (a SIGKILL loses at most this much)."""
     device: str = "cpu"
+    torch_threads: int = 1
+    """Intra-op threads for torch: 1 is fastest for a 2x128 MLP and leaves cores to the envs."""
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:

@@ -13,6 +13,7 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -91,6 +92,10 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     successes, steps_total = 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
     frames_dir = run_dir / "videos"
+
+    def policy(observation: np.ndarray) -> np.ndarray:
+        return model.predict(observation, deterministic=True)[0]
+
     for e in range(episodes):
         obs, _ = env.reset(seed=seed + e, options={"sim_state": init_states[e % len(init_states)],
                                                    "goal_encoding": codes[0]})
@@ -99,23 +104,9 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
             state.set_robot_joints(env.scene, arm + rng.uniform(-ARM_NOISE, ARM_NOISE, arm.shape))
             state.commit(env.scene)
             obs = env._observe()
-        k, frames, success, t = 0, [], False, 0
-        for t in range(1, horizon + 1):
-            action, _ = model.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
-            if e < video:
-                frames.append(env.render())
-            while k < len(stages) and goals[k](env.scene.data):
-                reached[k] += 1
-                k += 1
-                if k < len(stages):
-                    env.set_goal_encoding(codes[k])
-                    obs[env.layout["goal"]] = codes[k]
-            if terminated:
-                success = True
-                break
-            if truncated:
-                break
+        episode = chained_episode(env, policy, obs, goals, codes, horizon, record=e < video)
+        reached[: episode.reached] += 1
+        success, t, frames = episode.success, episode.steps, episode.frames
         successes += success
         steps_total += t
         if frames:
@@ -128,6 +119,40 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
         atomic_write_text(run_dir / f"eval_seed{seed}_n{episodes}.json",
                           json.dumps(result.as_dict(), indent=2))
     return result
+
+
+@dataclass
+class ChainedEpisode:
+    success: bool
+    steps: int
+    reached: int  # subtasks whose goal was reached, in order
+    switch_steps: list[int]  # env step after which each reached subtask's goal held
+    frames: list[np.ndarray]
+
+
+def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray,
+                    goals: list[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
+                    *, record: bool = False) -> ChainedEpisode:
+    """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
+
+    `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
+    `goals[k]` tests subtask k's goal on `env.scene.data`; `codes[k]` is its goal encoding.
+    Several subtasks may complete on the same step (each goal is checked in turn).
+    """
+    k, frames, switches, t = 0, [], [], 0
+    for t in range(1, horizon + 1):
+        obs, _, terminated, truncated, _ = env.step(policy(obs))
+        if record:
+            frames.append(env.render())
+        while k < len(goals) and goals[k](env.scene.data):
+            switches.append(t)
+            k += 1
+            if k < len(goals):
+                env.set_goal_encoding(codes[k])
+                obs[env.layout["goal"]] = codes[k]
+        if terminated or truncated:
+            return ChainedEpisode(bool(terminated), t, k, switches, frames)
+    return ChainedEpisode(False, t, k, switches, frames)
 
 
 def _write_video(path: Path, frames: list[np.ndarray]) -> None:

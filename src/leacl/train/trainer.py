@@ -9,6 +9,7 @@ stage is done. Run directory layout: see README ("The run directory").
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -204,6 +205,9 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
         run_dir.mkdir(parents=True, exist_ok=True)
         config.save(run_dir / "config.yaml")
         atomic_write_text(run_dir / "plan.yaml", dump_plan(plan))
+    import torch
+
+    torch.set_num_threads(config.torch_threads)
     stages = stages_for(plan, config.method)
     curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
                             seed=config.seed, replay_fraction=config.replay_fraction,
@@ -266,7 +270,10 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, callback: Curricu
         if not rec.done:
             rec.reason = "budget"
     callback.checkpoint()
-    model.save(run_dir / "final" / "model.zip")
+    final = run_dir / "final"
+    final.mkdir(parents=True, exist_ok=True)
+    model.save(final / ".model.tmp.zip")
+    os.replace(final / ".model.tmp.zip", final / "model.zip")
     summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
                "encoder_dim": curriculum.encoder.dim}
     atomic_write_text(run_dir / "final" / "summary.json", json.dumps(summary, indent=2))

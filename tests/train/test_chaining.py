@@ -1,0 +1,78 @@
+"""Chained evaluation switches subtasks exactly when their goals hold."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from leacl.train.evaluate import chained_episode, wilson_interval
+
+
+class CountingEnv:
+    """A stand-in with the LiberoEnv surface `chained_episode` uses; `data` is the step count."""
+
+    def __init__(self, target_at: int | None, horizon: int = 50):
+        self.layout = {"goal": slice(1, 3)}
+        self.encoding = np.zeros(2, dtype=np.float32)
+        self.target_at = target_at
+        self.horizon = horizon
+        self.t = 0
+        self.seen_codes: list[np.ndarray] = []
+
+    @property
+    def scene(self):
+        return self
+
+    @property
+    def data(self):
+        return self.t
+
+    def set_goal_encoding(self, values):
+        self.encoding = np.asarray(values, dtype=np.float32)
+
+    def step(self, action):
+        self.t += 1
+        obs = np.concatenate([[self.t], self.encoding]).astype(np.float32)
+        done = self.target_at is not None and self.t >= self.target_at
+        return obs, float(done), done, self.t >= self.horizon and not done, {}
+
+
+CODES = [np.array([1, 0], np.float32), np.array([0, 1], np.float32)]
+
+
+def test_switches_the_step_each_goal_holds():
+    env = CountingEnv(target_at=20)
+    env.set_goal_encoding(CODES[0])  # as reset(options={"goal_encoding": ...}) does
+    seen = []
+
+    def policy(obs):
+        seen.append(obs[1:3].copy())
+        return np.zeros(7)
+
+    goals = [lambda t: t >= 5, lambda t: t >= 12]
+    ep = chained_episode(env, policy, np.array([0, 1, 0], np.float32), goals, CODES, 50)
+    assert ep.success and ep.steps == 20
+    assert ep.switch_steps == [5, 12] and ep.reached == 2
+    # The policy saw subtask 1's code for steps 1..5 and subtask 2's from step 6 on.
+    assert all((c == CODES[0]).all() for c in seen[:5])
+    assert all((c == CODES[1]).all() for c in seen[5:])
+
+
+def test_several_goals_on_one_step_and_no_early_switch():
+    env = CountingEnv(target_at=None, horizon=10)
+    goals = [lambda t: t >= 3, lambda t: t >= 3]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, CODES, 10)
+    assert ep.switch_steps == [3, 3] and not ep.success and ep.steps == 10
+
+
+def test_goal_never_reached_keeps_the_first_code():
+    env = CountingEnv(target_at=None, horizon=8)
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32),
+                         [lambda t: False, lambda t: True], CODES, 8)
+    assert ep.reached == 0 and ep.switch_steps == []
+    assert (env.encoding == 0).all()  # never told to switch
+
+
+def test_wilson_interval():
+    lo, hi = wilson_interval(180, 200)
+    assert 0.85 < lo < 0.9 < hi < 0.94
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0

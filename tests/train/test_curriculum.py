@@ -1,0 +1,90 @@
+"""Curriculum bookkeeping without a simulator: episodes, reports, stages, resumable state."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from leacl.plan import builtin_plan_for, load_plan
+from leacl.train.curriculum import Curriculum
+from leacl.train.stages import GoalEncoder, stages_for
+
+DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return load_plan(builtin_plan_for(DRAWER))
+
+
+def make(plan, method="leacl", **kw):
+    defaults = dict(teacher="ladder-adr", teacher_hp={"queue_len": 4}, seed=3,
+                    replay_fraction=0.1, start_buffer=10)
+    defaults.update(kw)
+    return Curriculum(stages_for(plan, method), **defaults)
+
+
+def play(cur, n, rng, success_p=0.8):
+    for _ in range(n):
+        spec = cur.next_episode()
+        ok = bool(rng.random() < success_p)
+        info = {"stage": spec.stage, "task_id": spec.task_id, "is_success": ok}
+        if ok:
+            info["end_state"] = np.full(3, float(spec.stage))
+        cur.report(info, float(ok))
+
+
+def test_methods_define_their_stages(plan):
+    assert [s.name for s in stages_for(plan, "leacl")] == ["reach_handle", "open_drawer"]
+    assert all(s.use_teacher for s in stages_for(plan, "leacl"))
+    assert not any(s.use_teacher for s in stages_for(plan, "no-acl"))
+    sparse = stages_for(plan, "sparse")
+    assert len(sparse) == 1 and sparse[0].horizon == plan.total_horizon
+    assert sparse[0].subtask.goal == plan.problem.goal
+
+
+def test_goal_encoding_is_one_hot_plus_unit_params(plan):
+    enc = GoalEncoder(stages_for(plan, "leacl"))
+    assert enc.dim == 2 + 2
+    code = enc.encode(1, {"f": 1.0})
+    assert code.tolist() == [0.0, 1.0, 1.0, 0.0]  # f = 1 is the hard end -> unit 1
+    assert enc.encode(0, {"d": 0.3, "r": 0.05}).tolist() == [1.0, 0.0, 0.0, 0.0]  # easy corner
+
+
+def test_teacher_learns_from_reports_and_no_acl_uses_targets(plan):
+    cur = make(plan)
+    play(cur, 200, np.random.default_rng(0), success_p=1.0)
+    assert cur.teachers[0].n_updates > 0
+    assert cur.teachers[0].frontier > 0  # all successes push the ladder frontier out
+    fixed = make(plan, method="no-acl")
+    spec = fixed.next_episode()
+    assert spec.task_id is None and spec.params == {"d": 0.0, "r": 1.0}
+
+
+def test_later_stage_starts_from_earlier_successes_and_replays(plan):
+    cur = make(plan, replay_fraction=0.5)
+    play(cur, 30, np.random.default_rng(1))
+    assert len(cur.buffers[0]) == 10  # bounded by start_buffer
+    cur.advance("mastered", 0.95)
+    specs = [cur.next_episode() for _ in range(200)]
+    stage1 = [s for s in specs if s.stage == 1]
+    replays = [s for s in specs if s.stage == 0]
+    assert stage1 and all(s.sim_state is not None and s.sim_state[0] == 0.0 for s in stage1)
+    assert 0.35 < len(replays) / len(specs) < 0.65
+    assert all(s.task_id is None and s.params == {"d": 0.0, "r": 1.0} for s in replays)
+
+
+def test_state_round_trip_continues_identically(plan):
+    cur = make(plan)
+    play(cur, 120, np.random.default_rng(2))
+    state = json.loads(json.dumps(cur.state_dict()))
+    buffers = cur.buffers_arrays()
+    restored = make(plan)
+    restored.load_state_dict(state, buffers)
+    assert restored.teachers[0].pending() == ()
+    for _ in range(40):
+        a, b = cur.next_episode(), restored.next_episode()
+        assert a.params == b.params and a.stage == b.stage
+        assert (a.sim_state is None) == (b.sim_state is None)

@@ -1,0 +1,88 @@
+"""End to end: train -> evaluate on a trivially easy subtask; SIGKILL -> resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.config import TrainConfig
+from leacl.train.evaluate import evaluate_run
+from leacl.train.trainer import train
+
+pytestmark = pytest.mark.sim
+
+
+def small_config(plan, out, **overrides) -> TrainConfig:
+    base = dict(plan=str(plan), out=str(out), steps=2048, envs=1, n_steps=64, batch_size=32,
+                eval_episodes=5, eval_every=64, checkpoint_every=128,
+                teacher_hp={"queue_len": 4, "step_size": 1.0})
+    base.update(overrides)
+    return TrainConfig(**base)
+
+
+def test_trivial_subtask_is_mastered_and_chained_evaluation_succeeds(easy_plan, tmp_path):
+    run = tmp_path / "run"
+    result = train(small_config(easy_plan, run), show_progress=False)
+    stage = result.stages[0]
+    assert stage["done"] and stage["reason"] == "mastered", stage
+    assert stage["eval_success"] >= 0.9
+    assert result.steps < 2048  # stopped early: the curriculum was finished
+    for name in ("config.yaml", "plan.yaml", "history.json", "final/model.zip",
+                 "final/summary.json"):
+        assert (run / name).is_file(), name
+    assert any((run / "tensorboard").rglob("events.out.tfevents*"))
+    ev = evaluate_run(run, 3, seed=1)
+    assert ev.success_rate == 1.0 and ev.stage_reach_rate == [1.0]
+    assert json.loads((run / "eval_seed1_n3.json").read_text())["successes"] == 3
+
+
+def test_refuses_to_overwrite_a_run(easy_plan, tmp_path):
+    run = tmp_path / "run"
+    train(small_config(easy_plan, run, steps=128), show_progress=False)
+    with pytest.raises(FileExistsError, match="--resume"):
+        train(small_config(easy_plan, run, steps=128), show_progress=False)
+
+
+def test_sigkill_then_resume_continues_from_the_checkpoint(hard_plan, tmp_path):
+    run = tmp_path / "run"
+    config = small_config(hard_plan, run, steps=50_000)
+    code = ("import sys; from leacl.train.config import TrainConfig; "
+            "from leacl.train.trainer import train; "
+            f"train(TrainConfig(**{config.__dict__!r}), show_progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline:
+            ckpt = latest_checkpoint(run)
+            if ckpt is not None and read_checkpoint(ckpt)[2]["steps"] >= 256:
+                break
+            assert proc.poll() is None, "training exited early"
+            time.sleep(0.5)
+        else:
+            pytest.fail("no checkpoint within 240 s")
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    ckpt = latest_checkpoint(run)
+    saved_curriculum, _, saved_progress = read_checkpoint(ckpt)
+    saved_steps = saved_progress["steps"]
+    saved_teacher = saved_curriculum["teachers"][0]
+    assert saved_teacher["n_updates"] > 0
+
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cfg["steps"] = saved_steps + 256
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    result = train(TrainConfig.load(run / "config.yaml"), resume=True, show_progress=False)
+    assert saved_steps + 256 <= result.steps <= saved_steps + 256 + 64
+    history = json.loads((run / "history.json").read_text())
+    resumed = [h["steps"] for h in history if h["steps"] > saved_steps]
+    assert resumed and resumed[0] == saved_steps + 64  # first rollout after the checkpoint
