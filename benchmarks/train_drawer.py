@@ -1,0 +1,122 @@
+"""Proof benchmark: learn task 1 ("open the bottom drawer of the cabinet") from sparse rewards.
+
+Trains the team-written plan with Ladder ADR (`leacl`), and with the same budget the two
+trainer-level baselines (`sparse`: the target goal alone; `no-acl`: the plan's subtasks at their
+target parameters, no teacher), then evaluates each with chained episodes from LIBERO's initial
+states. Prints a table, writes it with the exact command to benchmarks/results/, draws the
+learning curves, and copies the leacl run's final policy and config so anyone can re-evaluate
+it with `leacl evaluate benchmarks/results/drawer_proof_run --episodes N --seed S`.
+
+    python3 benchmarks/train_drawer.py --steps 500000 --episodes 200 --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from leacl.train.config import TrainConfig
+from leacl.train.evaluate import evaluate_run
+from leacl.train.trainer import train
+
+DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=500_000)
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--envs", type=int, default=2)
+    parser.add_argument("--methods", default="leacl,sparse,no-acl")
+    parser.add_argument("--runs", type=Path, default=Path("runs/bench_drawer"))
+    args = parser.parse_args()
+    rows = []
+    for method in args.methods.split(","):
+        run_dir = args.runs / f"{method}-s{args.seed}"
+        if run_dir.exists():
+            shutil.rmtree(run_dir)
+        config = TrainConfig(plan=DRAWER, out=str(run_dir), method=method, steps=args.steps,
+                             seed=args.seed, envs=args.envs)
+        start = time.perf_counter()
+        result = train(config, show_progress=sys.stderr.isatty())
+        wall = time.perf_counter() - start
+        ev = evaluate_run(run_dir, args.episodes, seed=args.seed)
+        rows.append({"method": method, "success": ev.success_rate, "ci95": ev.ci95,
+                     "reach": dict(zip(ev.stage_names, ev.stage_reach_rate)),
+                     "env_steps": result.steps, "wall_s": wall, "seed": args.seed,
+                     "stages": result.stages, "run_dir": str(run_dir)})
+        print(_row(rows[-1]), flush=True)
+    command = " ".join(["python3", "benchmarks/train_drawer.py", *sys.argv[1:]])
+    _write(rows, command, args)
+
+
+def _row(r: dict) -> str:
+    lo, hi = r["ci95"]
+    stages = ", ".join(f"{s['name']}: {s['reason'] or '-'} at {s['steps']:,}" for s in r["stages"])
+    return (f"| {r['method']} | {r['success']:.1%} ({lo:.1%}–{hi:.1%}) | "
+            f"{', '.join(f'{k} {v:.0%}' for k, v in r['reach'].items())} | {r['env_steps']:,} | "
+            f"{r['wall_s'] / 60:.1f} | {r['seed']} | {stages} |")
+
+
+def _write(rows: list[dict], command: str, args: argparse.Namespace) -> None:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    header = ("| method | chained success (95% CI) | subtasks reached | env steps | wall (min) | "
+              "seed | stage endings (env steps in stage) |\n|---|---|---|---|---|---|---|")
+    table = "\n".join([header, *(_row(r) for r in rows)])
+    text = (f"# Proof: task 1, open the bottom drawer (`{DRAWER}`)\n\n"
+            f"Command: `{command}`\n\n"
+            f"Machine: {platform.machine()}, {platform.python_version()}, "
+            f"{args.envs} env processes; {args.episodes} chained evaluation episodes per method "
+            "(LIBERO's 50 init states, then seeded arm-noise starts).\n\n"
+            f"{table}\n\n![learning curves](drawer_learning_curves.png)\n")
+    (RESULTS / "drawer_proof.md").write_text(text, encoding="utf-8")
+    (RESULTS / "drawer_proof.json").write_text(json.dumps(rows, indent=2), encoding="utf-8")
+    _plot(rows, RESULTS / "drawer_learning_curves.png")
+    leacl_row = next((r for r in rows if r["method"] == "leacl"), None)
+    if leacl_row is not None:
+        _copy_run(Path(leacl_row["run_dir"]), RESULTS / "drawer_proof_run")
+    print(text)
+
+
+def _plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for r in rows:
+        history = json.loads((Path(r["run_dir"]) / "history.json").read_text())
+        names = sorted({k for h in history for k in h if k.startswith("success/")})
+        for name in names:
+            pts = [(h["steps"], h[name]) for h in history if name in h]
+            ax.plot(*zip(*pts), label=f"{r['method']}: {name.split('/', 1)[1]}")
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("training success (last 100 episodes)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=8)
+    ax.set_title("open the bottom drawer: sparse-reward training")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _copy_run(src: Path, dst: Path) -> None:
+    """The parts of a run needed to re-evaluate it: config, plan, final policy, summary."""
+    if dst.exists():
+        shutil.rmtree(dst)
+    (dst / "final").mkdir(parents=True)
+    for name in ("config.yaml", "plan.yaml", "history.json"):
+        shutil.copy2(src / name, dst / name)
+    for name in ("model.zip", "summary.json"):
+        shutil.copy2(src / "final" / name, dst / "final" / name)
+
+
+if __name__ == "__main__":
+    main()
