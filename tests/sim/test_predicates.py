@@ -228,8 +228,8 @@ def sample_state(ctx: Ctx, rng: np.random.Generator) -> None:
 
 
 def stock_atoms(ctx: Ctx) -> list[str]:
-    """Every goal atom plus In/On of each object against each region and entity, In of each
-    fixture in each region, Up of each object, and the open/close (on/off) pair of each
+    """Every goal atom plus In/On of each object against each region and entity, On of each
+    fixture on each object, Up of each object, and the open/close (on/off) pair of each
     articulated fixture and its regions."""
     lib, spec = ctx.libero, ctx.spec
     assert spec.goal is not None
@@ -241,7 +241,6 @@ def stock_atoms(ctx: Ctx) -> list[str]:
             texts += [f"(In {obj} {region})", f"(On {obj} {region})"]
         texts += [f"(On {obj} {other})" for other in entities if other != obj]
     for fixture in lib.fixtures_dict:  # fixtures are entities too
-        texts += [f"(In {fixture} {r})" for r in lib.object_sites_dict]
         texts += [f"(On {fixture} {obj})" for obj in lib.objects_dict]
     for fixture in lib.fixtures_dict:
         art = ARTICULATIONS[spec.category_of(fixture)]
