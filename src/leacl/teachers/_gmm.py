@@ -1,14 +1,16 @@
 """Gaussian mixtures for the GMM teachers: batched EM with AIC model selection, and sampling.
 
-The GMM teachers refit mixtures with k = 2..10 components every ``fit_rate`` episodes
-(TeachMyAgent creates one ``sklearn.mixture.GaussianMixture`` per k). Fitting the candidates
-one by one through sklearn costs tens of milliseconds per refit, which alone would exceed
-leacl's ~15 us per episode budget. Here all candidates run *together*: their components are
-stacked into one batch, the E-step normalises each model's responsibilities with segmented
-reductions, and every step is a handful of batched numpy calls. The algorithm is the standard
-full-covariance EM of sklearn (``reg_covar`` added to each covariance, convergence when the
-mean log-likelihood per sample changes by less than ``tol``); it is initialised from ``k``
-distinct data points drawn with the teacher's own generator, so fits are deterministic.
+The GMM teachers refit mixtures with k = 2..10 components every ``fit_rate`` episodes;
+TeachMyAgent creates one ``sklearn.mixture.GaussianMixture`` per k, about 50 ms of CPU per
+refit, i.e. over 300 us per episode at ``fit_rate=150``. Here all candidates run *together*:
+their components are stacked into one batch, one matrix product against precomputed features
+gives every log-density, each model's responsibilities are normalised with segmented
+reductions, and models leave the batch as they converge (about 3 ms per refit, see
+``benchmarks/results/teachers.md``). The algorithm is sklearn's full-covariance EM: k-means
+initialisation, ``reg_covar`` added to each covariance, convergence when the mean
+log-likelihood per sample changes by less than ``tol``. Given the same starting labels it
+reproduces sklearn's fits (``tests/teachers/test_gmm.py``). All randomness comes from the
+teacher's generator, so fits are deterministic.
 """
 
 from __future__ import annotations
@@ -99,19 +101,25 @@ def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
 _BLAS: ThreadpoolController | None = None
 
 
-def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
-                     **options: Any) -> Mixture:
-    """:func:`_fit_best_mixture` with BLAS held to one thread.
+def blas_single_thread() -> Any:
+    """Context manager holding BLAS to one thread, for the teachers' periodic refits.
 
     The matrices are tiny (components x a few hundred points); a multithreaded BLAS spends more
     on waking and spinning threads than on arithmetic, and competes with the trainer for cores:
-    a 250-point refit measured 45 ms with OpenBLAS's default threads and 10 ms with one. The
-    controller is created once (threadpoolctl, a scikit-learn dependency); limiting costs ~10 us.
+    on a busy 2-core machine a 250-point refit took 45 ms with OpenBLAS's default threads and
+    10 ms with one. The controller (threadpoolctl, a scikit-learn dependency) is created once;
+    entering the limit costs ~10 us.
     """
     global _BLAS
     if _BLAS is None:
         _BLAS = ThreadpoolController()
-    with _BLAS.limit(limits=1, user_api="blas"):
+    return _BLAS.limit(limits=1, user_api="blas")
+
+
+def fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator,
+                     **options: Any) -> Mixture:
+    """:func:`_fit_best_mixture` under :func:`blas_single_thread`."""
+    with blas_single_thread():
         return _fit_best_mixture(x, ks, rng, **options)
 
 

@@ -22,7 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers._gmm import Mixture, MixtureTeacher, check_gmm_hyperparameters
+from leacl.teachers._gmm import (Mixture, MixtureTeacher, blas_single_thread,
+                                 check_gmm_hyperparameters)
 from leacl.teachers.base import Task
 from leacl.teachers.space import TaskSpace
 
@@ -67,7 +68,8 @@ class ALPGMMTeacher(MixtureTeacher):
         self._n_rows += 1
         self._n_seen += 1
         if self._n_seen % self.config["fit_rate"] == 0:
-            alp = self._window_alp()
+            with blas_single_thread():  # the kNN matrix product is as small as the fit's
+                alp = self._window_alp()
             self._fit(np.column_stack([self._units[self._n_rows - len(alp):self._n_rows], alp]))
             self._mean_alp = float(alp.mean())
             keep = min(self._n_rows, self.config["alp_buffer"])

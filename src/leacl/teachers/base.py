@@ -161,7 +161,9 @@ class Teacher(ABC):
         :raises ValueError: the return is not finite, or ``success`` is missing while the teacher
             uses ``signal="success"``.
         """
-        task = self._pop_pending(task_id, peek=True)
+        task = self._pending.get(task_id.id if isinstance(task_id, Task) else task_id)
+        if task is None:
+            task = self._pop_pending(task_id, peek=True)  # raises the precise TaskIdError
         performance = self._performance(task.id, ret, success)
         del self._pending[task.id]
         self._n_updates += 1

@@ -32,26 +32,51 @@ from leacl.teachers.space import TaskSpace
 
 @dataclass
 class _Region:
+    """A leaf box and its recent results in arrival order.
+
+    ``prefix[i]`` is the sum of the first ``i`` performances, so the ALP of the newest window
+    costs O(1) per update instead of two sums over up to ``max_region_size`` values.
+    """
+
     lo: np.ndarray
     hi: np.ndarray
     units: list[np.ndarray] = field(default_factory=list)
     perfs: list[float] = field(default_factory=list)
     alp: float = 0.0
+    prefix: list[float] = field(default_factory=lambda: [0.0])
 
+    def add(self, unit: np.ndarray, performance: float) -> None:
+        self.units.append(unit)
+        self.perfs.append(performance)
+        self.prefix.append(self.prefix[-1] + performance)
 
-def _alp(perfs: list[float], window: int) -> float:
-    """Absolute progress between the older and newer halves of the last ``window`` results."""
-    if len(perfs) <= 2:
-        return 0.0
-    width = min(len(perfs), window)
-    half = width // 2
-    older = perfs[len(perfs) - width:len(perfs) - half]
-    newer = perfs[len(perfs) - half:]
-    return abs(sum(older) / len(older) - sum(newer) / len(newer))
+    def drop_oldest(self, count: int) -> None:
+        del self.units[:count], self.perfs[:count]
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        """Recompute the prefix sums from ``perfs`` (after drops, splits and loads)."""
+        self.prefix = [0.0]
+        for performance in self.perfs:
+            self.prefix.append(self.prefix[-1] + performance)
+
+    def update_alp(self, window: int) -> float:
+        """Absolute progress between the older and newer halves of the last ``window`` results."""
+        n = len(self.perfs)
+        if n <= 2:
+            self.alp = 0.0
+        else:
+            width = min(n, window)
+            half = width // 2
+            p = self.prefix
+            older = (p[n - half] - p[n - width]) / (width - half)
+            newer = (p[n] - p[n - half]) / half
+            self.alp = abs(older - newer)
+        return self.alp
 
 
 def _alp_batch(members: np.ndarray, perfs: np.ndarray, window: int) -> np.ndarray:
-    """:func:`_alp` of many subsets at once; ``members`` is an (attempts, n) boolean mask."""
+    """:meth:`_Region.update_alp` of many subsets at once; ``members`` is an (attempts, n) boolean mask."""
     count = members.sum(axis=1)
     width = np.minimum(count, window)
     half = width // 2
@@ -151,13 +176,11 @@ class RIACTeacher(Teacher):
     def _observe(self, task: Task, performance: float) -> None:
         leaf = self._leaf_of(task.unit)
         region = self._regions[leaf]
-        region.units.append(task.unit)
-        region.perfs.append(performance)
+        region.add(task.unit, performance)
         if len(region.perfs) > self.config["max_region_size"]:
             self._split_or_discard(leaf)
         else:
-            region.alp = _alp(region.perfs, self.config["max_region_size"])
-            self._alps[self._position[leaf]] = region.alp
+            self._alps[self._position[leaf]] = region.update_alp(self.config["max_region_size"])
 
     def _split_or_discard(self, leaf: int) -> None:
         cfg = self.config
@@ -174,10 +197,8 @@ class RIACTeacher(Teacher):
         valid = ((n_left >= min_points) & (n_right >= min_points)
                  & (cuts - region.lo[dims] >= ratio) & (region.hi[dims] - cuts >= ratio))
         if not valid.any():
-            drop = int(cfg["max_region_size"] * cfg["discard_ratio"])
-            del region.units[:drop], region.perfs[:drop]
-            region.alp = _alp(region.perfs, cfg["max_region_size"])
-            self._alps[self._position[leaf]] = region.alp
+            region.drop_oldest(int(cfg["max_region_size"] * cfg["discard_ratio"]))
+            self._alps[self._position[leaf]] = region.update_alp(cfg["max_region_size"])
             return
         window = cfg["max_region_size"]
         gap = np.abs(_alp_batch(left, perfs, window) - _alp_batch(~left, perfs, window))
@@ -190,7 +211,8 @@ class RIACTeacher(Teacher):
             (hi if side == 0 else lo)[dim] = cut
             child = _Region(lo, hi, [region.units[i] for i in np.flatnonzero(mask)],
                             [region.perfs[i] for i in np.flatnonzero(mask)])
-            child.alp = _alp(child.perfs, window)
+            child.rebuild()
+            child.update_alp(window)
             children.append(child)
         left_id, right_id = len(self._splits), len(self._splits) + 1
         self._splits[leaf] = (dim, cut, left_id, right_id)
@@ -220,6 +242,7 @@ class RIACTeacher(Teacher):
             region = _Region(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float),
                              [np.asarray(u, dtype=float) for u in units],
                              [float(p) for p in perfs])
-            region.alp = _alp(region.perfs, self.config["max_region_size"])
+            region.rebuild()
+            region.update_alp(self.config["max_region_size"])
             self._regions[int(i)] = region
         self._index_leaves()
