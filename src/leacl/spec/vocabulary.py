@@ -157,7 +157,7 @@ PREDICATES: tuple[Predicate, ...] = (
     Predicate(
         "PrintJointState",
         (Param("x", ArgKind.ARTICULATED),),
-        "debugging aid: prints the joint state, always false",
+        "debugging aid: LIBERO prints the joint state; always holds",
         "libero",
     ),
     # --- stock LIBERO, parameterized by LIBERO+ -------------------------------------------
