@@ -3,7 +3,8 @@
 GMM teachers refit every ``fit_rate`` episodes and RIAC splits regions as they fill; their
 amortised cost includes that work. Feedback comes from a band student (success likely below a
 slowly rising level, unlikely above), so the model-based teachers do their real work. Times are
-process CPU time (other jobs on a shared machine do not count), best of ``--repeat`` runs. A second table times one GMM refit against what TeachMyAgent does (one sklearn
+process CPU time (other jobs on a shared machine do not count), best of ``--repeat`` runs. A
+second table times one GMM refit against what TeachMyAgent does (one sklearn
 ``GaussianMixture`` per k), and a third shows cheaper GMM settings.
 
     python3 benchmarks/teachers_bench.py --updates 100000 --repeat 3

@@ -163,7 +163,7 @@ class Teacher(ABC):
         """
         task = self._pending.get(task_id.id if isinstance(task_id, Task) else task_id)
         if task is None:
-            task = self._pop_pending(task_id, peek=True)  # raises the precise TaskIdError
+            task = self._pending_task(task_id)  # raises the precise TaskIdError
         performance = self._performance(task.id, ret, success)
         del self._pending[task.id]
         self._n_updates += 1
@@ -171,7 +171,7 @@ class Teacher(ABC):
 
     def cancel(self, task_id: int | Task) -> None:
         """Forget a pending task without feedback (its episode was abandoned)."""
-        self._pop_pending(task_id, peek=False)
+        del self._pending[self._pending_task(task_id).id]
 
     def is_pending(self, task_id: int) -> bool:
         """Whether ``task_id`` was issued and still awaits its report."""
@@ -181,9 +181,10 @@ class Teacher(ABC):
         """Ids of the tasks issued and not yet reported or cancelled, oldest first."""
         return tuple(self._pending)
 
-    def _pop_pending(self, task_id: int | Task, *, peek: bool) -> Task:
+    def _pending_task(self, task_id: int | Task) -> Task:
+        """The pending task with this id, or a TaskIdError saying what is wrong with the id."""
         key = task_id.id if isinstance(task_id, Task) else task_id
-        task = self._pending.get(key) if peek else self._pending.pop(key, None)
+        task = self._pending.get(key)
         if task is not None:
             return task
         if isinstance(key, (int, np.integer)) and 0 <= key < self._next_id:

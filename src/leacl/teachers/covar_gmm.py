@@ -44,15 +44,20 @@ class CovarGMMTeacher(MixtureTeacher):
         self.config = {"fit_rate": int(fit_rate), "random_task_ratio": random_task_ratio,
                        "potential_ks": ks, "absolute_lp": bool(absolute_lp)}
         self._init_mixtures()
-        self._batch: list[np.ndarray] = []
+        d = space.ndim
+        # Rows (task, time, performance) of the current batch; time is fixed by row position.
+        self._batch = np.zeros((int(fit_rate), d + 2))
+        self._batch[:, d] = np.arange(int(fit_rate)) / int(fit_rate)
+        self._n_rows = 0
 
     def _observe(self, task: Task, performance: float) -> None:
-        fit_rate = self.config["fit_rate"]
-        time = len(self._batch) / fit_rate
-        self._batch.append(np.concatenate([task.unit, [time, performance]]))
-        if len(self._batch) == fit_rate:
-            self._fit(np.array(self._batch))
-            self._batch.clear()
+        row = self._batch[self._n_rows]
+        row[:-2] = task.unit
+        row[-1] = performance
+        self._n_rows += 1
+        if self._n_rows == self.config["fit_rate"]:
+            self._fit(self._batch.copy())
+            self._n_rows = 0
 
     def _scores(self, mixture: Mixture) -> np.ndarray:
         covariance = mixture.covariances[:, -2, -1]
@@ -62,8 +67,10 @@ class CovarGMMTeacher(MixtureTeacher):
         return self._mixture_metrics("covar_gmm")
 
     def _algo_state(self) -> dict[str, Any]:
-        return {"batch": [row.tolist() for row in self._batch], **self._mixture_state()}
+        return {"batch": self._batch[:self._n_rows].tolist(), **self._mixture_state()}
 
     def _load_algo_state(self, state: Mapping[str, Any]) -> None:
-        self._batch = [np.asarray(row, dtype=float) for row in state["batch"]]
+        self._n_rows = len(state["batch"])
+        if self._n_rows:
+            self._batch[:self._n_rows] = np.asarray(state["batch"], dtype=float)
         self._load_mixture_state(state)

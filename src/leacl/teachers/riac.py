@@ -76,15 +76,21 @@ class _Region:
 
 
 def _alp_batch(members: np.ndarray, perfs: np.ndarray, window: int) -> np.ndarray:
-    """:meth:`_Region.update_alp` of many subsets at once; ``members`` is an (attempts, n) boolean mask."""
+    """:meth:`_Region.update_alp` of many subsets at once.
+
+    ``members`` is an (attempts, n) boolean mask over the region's results in arrival order.
+    """
     count = members.sum(axis=1)
     width = np.minimum(count, window)
     half = width // 2
-    rank_from_end = np.cumsum(members[:, ::-1], axis=1)[:, ::-1]
+    # Position counted from the newest member (1 = newest); only read where members is True.
+    rank_from_end = count[:, None] - np.cumsum(members, axis=1) + members
     newer = members & (rank_from_end <= half[:, None])
-    older = members & (rank_from_end <= width[:, None]) & ~newer
+    recent = members & (rank_from_end <= width[:, None])
+    newer_sum = newer @ perfs
+    older_sum = recent @ perfs - newer_sum
     with np.errstate(invalid="ignore", divide="ignore"):
-        gap = np.abs((older @ perfs) / older.sum(axis=1) - (newer @ perfs) / newer.sum(axis=1))
+        gap = np.abs(older_sum / (width - half) - newer_sum / half)
     return np.where(count > 2, gap, 0.0)
 
 
@@ -201,7 +207,8 @@ class RIACTeacher(Teacher):
             self._alps[self._position[leaf]] = region.update_alp(cfg["max_region_size"])
             return
         window = cfg["max_region_size"]
-        gap = np.abs(_alp_batch(left, perfs, window) - _alp_batch(~left, perfs, window))
+        alps = _alp_batch(np.concatenate([left, ~left]), perfs, window)
+        gap = np.abs(alps[:attempts] - alps[attempts:])
         score = np.where(valid, n_left * n_right * gap, -1.0)
         best = int(np.argmax(score))
         dim, cut = int(dims[best]), float(cuts[best])
