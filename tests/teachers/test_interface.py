@@ -174,3 +174,23 @@ def test_registry() -> None:
     assert all(available().values())
     with pytest.raises(ValueError, match="unknown teacher 'nope'"):
         teacher_class("nope")
+
+
+def test_teacher_modules_import_no_rl_library() -> None:
+    """The core stays numpy (+ threadpoolctl from sklearn's stack): no torch, SB3, gymnasium."""
+    import ast
+    from pathlib import Path
+
+    import leacl.teachers
+
+    banned = {"torch", "stable_baselines3", "gymnasium", "gym", "tensorflow"}
+    for path in Path(leacl.teachers.__file__).parent.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                roots = {alias.name.split(".")[0] for alias in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                roots = {node.module.split(".")[0]}
+            else:
+                continue
+            assert not roots & banned, f"{path.name} imports {roots & banned}"
