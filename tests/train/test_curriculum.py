@@ -30,7 +30,8 @@ def play(cur, n, rng, success_p=0.8):
     for _ in range(n):
         spec = cur.next_episode()
         ok = bool(rng.random() < success_p)
-        info = {"stage": spec.stage, "task_id": spec.task_id, "is_success": ok}
+        info = {"stage": spec.stage, "task_id": spec.task_id, "is_success": ok,
+                "at_target": spec.at_target}
         if ok:
             info["end_state"] = np.full(3, float(spec.stage))
         cur.report(info, float(ok))
@@ -63,8 +64,19 @@ def test_teacher_learns_from_reports_and_no_acl_uses_targets(plan):
     assert spec.task_id is None and spec.params == {"d": 0.0, "r": 1.0}
 
 
+def test_only_target_successes_become_start_states(plan):
+    cur = make(plan)
+    easy = cur.episode_for(0, {"d": 0.3, "r": 0.1})
+    target = cur.episode_for(0, None)
+    assert not easy.at_target and target.at_target
+    for spec in (easy, target):
+        cur.report({"stage": 0, "task_id": None, "is_success": True,
+                    "at_target": spec.at_target, "end_state": np.ones(3)}, 1.0)
+    assert len(cur.buffers[0]) == 1
+
+
 def test_later_stage_starts_from_earlier_successes_and_replays(plan):
-    cur = make(plan, replay_fraction=0.5)
+    cur = make(plan, method="no-acl", replay_fraction=0.5)
     play(cur, 30, np.random.default_rng(1))
     assert len(cur.buffers[0]) == 10  # bounded by start_buffer
     cur.advance("mastered", 0.95)

@@ -95,8 +95,9 @@ class Curriculum:
         if stage.subtask.spec.start == "previous" and k > 0 and self.buffers[k - 1]:
             pool = self.buffers[k - 1]
             sim_state = pool[int(self.rng.integers(len(pool)))]
+        at_target = values == stage.subtask.target_params
         return EpisodeSpec(instance, self.encoder.encode(k, values), stage.horizon, k, task_id,
-                           sim_state, values)
+                           sim_state, values, at_target)
 
     def report(self, info: dict[str, Any], ret: float) -> None:
         """Feed a finished episode's result to the stage's teacher and buffers."""
@@ -106,12 +107,18 @@ class Curriculum:
         rec.episodes += 1
         rec.successes += success
         rec.recent.append(float(success))
-        if success and "end_state" in info:
-            self.buffers[k].append(np.asarray(info["end_state"], dtype=np.float64))
+        if success and info.get("at_target") and "end_state" in info:
+            self.add_start_state(k, info["end_state"])
         task_id = info.get("task_id")
         teacher = self.teachers[k]
         if task_id is not None and teacher is not None and teacher.is_pending(task_id):
             teacher.update(task_id, ret, success)
+
+    def add_start_state(self, k: int, end_state: np.ndarray) -> None:
+        """Keep an end state in which stage `k` succeeded at its target: stage k+1 may start
+        there. Only target-level successes count, so later stages start where the real
+        subtask, not an easier rung of it, was achieved."""
+        self.buffers[k].append(np.asarray(end_state, dtype=np.float64))
 
     def target_reached(self) -> bool:
         """Whether the current stage's teacher says it trains at the target (no teacher: yes)."""

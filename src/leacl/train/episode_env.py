@@ -3,8 +3,8 @@
 SB3 vector envs reset a finished env inside `step`, before the trainer sees the result, so the
 next episode must already be waiting in the worker. The trainer keeps one episode queued per
 env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, and tags the
-final `info` with the episode's task id, stage and — on success — its end state, which later
-stages start from.
+final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
+success — its end state, which later stages start from.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ class EpisodeSpec:
     task_id: int | None = None  # the teacher's id, None for replays and evaluation
     sim_state: np.ndarray | None = None
     params: dict[str, float] = field(default_factory=dict)
+    at_target: bool = False  # the stage's real target parameters (not an easier rung)
 
 
 class EpisodeEnv(gym.Wrapper):
@@ -70,6 +71,7 @@ class EpisodeEnv(gym.Wrapper):
             info["task_id"] = spec.task_id
             info["stage"] = spec.stage
             info["episode_steps"] = self._steps
+            info["at_target"] = spec.at_target
             if info.get("is_success"):
                 info["end_state"] = self.env.unwrapped.get_sim_state()
         return obs, reward, terminated, truncated, info

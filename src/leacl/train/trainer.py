@@ -73,7 +73,8 @@ def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int) -> VecEnv:
 
 def stage_success(model: PPO, env: EpisodeEnv, curriculum: Curriculum, k: int, episodes: int,
                   seed: int) -> float:
-    """Held-out success of stage `k` at its target parameters (deterministic policy)."""
+    """Held-out success of stage `k` at its target parameters (deterministic policy); the
+    successful end states join stage k's start-state buffer."""
     wins = 0
     for i in range(episodes):
         env.queue_episode(curriculum.episode_for(k, None))
@@ -83,6 +84,8 @@ def stage_success(model: PPO, env: EpisodeEnv, curriculum: Curriculum, k: int, e
             obs, _, terminated, truncated, info = env.step(action)
             if terminated or truncated:
                 wins += bool(info.get("is_success"))
+                if info.get("is_success"):
+                    curriculum.add_start_state(k, info["end_state"])
                 break
     return wins / episodes
 
