@@ -45,3 +45,62 @@ def test_trajectory_matches_stock_controlenv(key: str) -> None:
         assert np.abs(np.array(ours_eef) - np.array(stock_eef)).max() < TOLERANCE_M
     finally:
         scene.close()
+
+
+def _deviations(scene: Scene, start: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """Per-step max |qpos| difference between stock LIBERO and us from the same start."""
+    neutralise_stock(scene, start)
+    stock = []
+    for action in actions:
+        scene.control_env.step(action)
+        stock.append(scene.data.qpos.copy())
+    return np.abs(_ours(scene, start, actions) - np.array(stock)).max(axis=1)
+
+
+def _ours(scene: Scene, start: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    state.soft_reset(scene, start)
+    ours = []
+    for action in actions:
+        scene.step(action)
+        ours.append(scene.data.qpos.copy())
+    return np.array(ours)
+
+
+def test_singular_arm_start_matches_stock() -> None:
+    """Arm straight up (all joints 0): near-singular operational-space inertia, same result."""
+    scene = Scene.build("moka")
+    try:
+        start = load_init_states("moka")[0].copy()
+        start[1 + scene.index.arm_qpos_adr] = 0.0
+        assert _deviations(scene, start, random_actions(30, seed=2)).max() < TOLERANCE_M
+    finally:
+        scene.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(BENCHMARK_SCENES))
+def test_matches_stock_wherever_the_dynamics_are_predictable(key: str) -> None:
+    """200 actions from three more init states per scene, compared up to the chaos horizon.
+
+    Violent random actions drive some starts into contact bifurcations (a can tipping or not)
+    where a 1e-15 change of the start changes the outcome by millimetres, in our simulator and
+    in stock alike; no reimplementation that is not bitwise identical can agree past that point.
+    So the horizon is measured (first step where a 1e-15-perturbed run of ours departs by 1e-9)
+    and ours must match stock within 1e-6 m up to it, and for at least 100 steps.
+    """
+    scene = Scene.build(key)
+    scene.control_env.env.ignore_done = True  # several runs exceed LIBERO's horizon
+    try:
+        inits = load_init_states(key)
+        for seed, row in enumerate((5, 17, 42)):
+            start, actions = inits[row], random_actions(N_ACTIONS, seed=seed)
+            deviation = _deviations(scene, start, actions)
+            nudged = start.copy()
+            nudged[1] += 1e-15
+            sensitivity = np.abs(_ours(scene, nudged, actions) - _ours(scene, start, actions))
+            departed = np.flatnonzero(sensitivity.max(axis=1) > 1e-9)
+            horizon = int(departed[0]) if departed.size else N_ACTIONS
+            assert horizon >= 100, f"init {row}: chaotic after {horizon} steps"
+            assert deviation[:horizon].max() < TOLERANCE_M, f"init {row}, horizon {horizon}"
+    finally:
+        scene.close()

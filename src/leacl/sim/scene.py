@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -146,7 +146,6 @@ class SceneIndex:
     objects_of_interest: tuple[str, ...]
     goal: tuple[tuple[str, ...], ...]
     init: tuple[tuple[str, ...], ...]
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def state_size(self) -> int:
