@@ -2,14 +2,52 @@
 
 from __future__ import annotations
 
+import os
+
+import gymnasium as gym
 import numpy as np
 import pytest
 
 from leacl.sim.vec_env import LiberoVecEnv, WorkerError, make_libero_vec_env
 
-pytestmark = pytest.mark.sim
-
 HORIZON = 4
+
+
+class CountingEnv(gym.Env):
+    """No-physics env: observation = number of steps since reset; ends after 3 steps."""
+
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (2,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (7,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(2, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        obs = np.array([self.t, action[0]], np.float32)
+        return obs, float(self.t), self.t == 3, False, {"is_success": self.t == 3}
+
+
+@pytest.mark.parametrize("start_method", ["fork", "forkserver", "spawn"])
+def test_start_methods_share_memory_and_free_it_on_close(start_method: str) -> None:
+    venv = LiberoVecEnv([CountingEnv, CountingEnv], start_method=start_method)
+    names = [shm.name for shm in venv._buffers._shm.values()]
+    try:
+        venv.reset()
+        actions = np.array([[0.5] + [0.0] * 6, [-0.5] + [0.0] * 6], np.float32)
+        for _ in range(2):
+            obs, rewards, dones, _ = venv.step(actions)
+        np.testing.assert_array_equal(obs, [[2, 0.5], [2, -0.5]])
+        obs, rewards, dones, infos = venv.step(actions)
+        assert dones.all() and rewards.tolist() == [3.0, 3.0] and infos[0]["is_success"]
+        np.testing.assert_array_equal(infos[1]["terminal_observation"], [3, -0.5])
+        np.testing.assert_array_equal(obs, 0.0)  # auto-reset
+    finally:
+        venv.close()
+    if os.path.isdir("/dev/shm"):
+        assert not any(os.path.exists(f"/dev/shm/{n.lstrip('/')}") for n in names)
 
 
 @pytest.fixture(scope="module")
@@ -19,6 +57,7 @@ def venv() -> LiberoVecEnv:
     env.close()
 
 
+@pytest.mark.sim
 def test_steps_auto_reset_and_report_terminal_observation(venv) -> None:
     obs = venv.reset()
     assert obs.shape == (2, *venv.observation_space.shape) and obs.dtype == np.float32
@@ -34,6 +73,7 @@ def test_steps_auto_reset_and_report_terminal_observation(venv) -> None:
         assert terminal.shape == obs[i].shape and not np.array_equal(terminal, obs[i])
 
 
+@pytest.mark.sim
 def test_seeded_resets_are_reproducible(venv) -> None:
     venv.seed(11)
     first = venv.reset()
@@ -41,6 +81,7 @@ def test_seeded_resets_are_reproducible(venv) -> None:
     np.testing.assert_array_equal(venv.reset(), first)
 
 
+@pytest.mark.sim
 def test_attribute_and_method_access(venv) -> None:
     assert venv.get_attr("horizon") == [HORIZON, HORIZON]
     venv.set_attr("horizon", 9, indices=[1])
@@ -51,12 +92,14 @@ def test_attribute_and_method_access(venv) -> None:
     assert venv.env_is_wrapped(object) == [False, False]
 
 
+@pytest.mark.sim
 def test_worker_errors_surface_with_traceback(venv) -> None:
     with pytest.raises(WorkerError, match="no_such_method"):
         venv.env_method("no_such_method")
     venv.reset()  # the workers survive the failed call
 
 
+@pytest.mark.sim
 def test_sb3_ppo_trains_on_it(venv) -> None:
     from stable_baselines3 import PPO
 

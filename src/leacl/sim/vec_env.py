@@ -17,7 +17,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import pickle
 import traceback
-from multiprocessing import shared_memory
+from multiprocessing import resource_tracker, shared_memory
 from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any
@@ -82,8 +82,8 @@ class _Buffers:
         names = state.pop("names")
         self.__dict__.update(state)
         self._owner = False
-        # Workers share the parent's resource tracker (fork, forkserver and spawn all pass it on),
-        # so attaching re-registers the same names and the parent's unlink clears them.
+        # Workers share the parent's resource tracker (started before them, see LiberoVecEnv), so
+        # attaching re-registers the same names and the parent's unlink clears them.
         self._shm = {k: shared_memory.SharedMemory(name=v) for k, v in names.items()}
         self._views()
 
@@ -189,6 +189,10 @@ class LiberoVecEnv(VecEnv):
         if start_method is None:
             start_method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         ctx = mp.get_context(start_method)
+        # Start the shared-memory resource tracker before any worker, so that every start method
+        # hands the same tracker to the workers; a worker with its own tracker would "clean up"
+        # (unlink) the parent's buffers when it exits.
+        resource_tracker.ensure_running()
         self.closed = False
         self.waiting = False
         self._conns: list[Any] = []
