@@ -156,10 +156,10 @@ class RIACTeacher(Teacher):
 
     def _pick_leaf(self) -> int:
         """A leaf chosen in proportion to its ALP (uniformly when no leaf shows progress)."""
-        cumulative = np.cumsum(self._alps)
-        if cumulative[-1] > 0.0:
-            index = int(np.searchsorted(cumulative, self._rng.random() * cumulative[-1],
-                                        side="right"))
+        cumulative = self._alps.cumsum()
+        total = float(cumulative[-1])
+        if total > 0.0:
+            index = int(cumulative.searchsorted(self._rng.random() * total, side="right"))
             index = min(index, len(self._leaf_ids) - 1)
         else:
             index = int(self._rng.integers(len(self._leaf_ids)))
