@@ -114,3 +114,20 @@ def test_unstable_sim_truncates_and_env_recovers(env, tmp_path, monkeypatch) -> 
     obs, _ = env.reset(seed=0)
     _, _, _, truncated, info = env.step(np.zeros(7))
     assert not truncated and not info["sim_unstable"] and np.isfinite(obs).all()
+
+
+def test_separately_built_envs_are_identical(env) -> None:
+    """Same kwargs and seed in another build (another process, another run): same episode."""
+    other = gym.make(ENV_ID, bddl="bowl", horizon=1000, goal_dim=GOAL_DIM).unwrapped
+    try:
+        for name, fixture in env.scene.index.fixtures.items():
+            np.testing.assert_array_equal(other.scene.index.fixtures[name].default_pos,
+                                          fixture.default_pos)
+        obs_a, _ = env.reset(seed=3, options={"goal_encoding": np.zeros(GOAL_DIM)})
+        obs_b, _ = other.reset(seed=3)
+        np.testing.assert_array_equal(obs_a, obs_b)
+        for action in np.random.default_rng(1).uniform(-1, 1, (10, 7)):
+            np.testing.assert_array_equal(env.step(action)[0], other.step(action)[0])
+    finally:
+        other.close()
+        other.scene.close()

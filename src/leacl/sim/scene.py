@@ -184,26 +184,37 @@ class Scene:
         self.controller = OscController(self.model, self.data, arm, self.index.n_substeps)
 
     @classmethod
-    def build(cls, bddl: str | Path, *, quiet: bool = True) -> Scene:
+    def build(cls, bddl: str | Path, *, placement_seed: int | None = 0, quiet: bool = True) -> Scene:
         """Construct LIBERO's problem for ``bddl`` once (no renderer, no cameras).
 
         ``hard_reset=False`` so that nothing LIBERO does later (e.g. a stock ``reset()`` for
         comparison) can replace the ``MjModel``/``MjData`` this scene holds.
+
+        LIBERO samples the fixture placement (±1 cm, kept for the scene's lifetime) and the
+        build-time object layout from numpy's *global* RNG. ``placement_seed`` seeds it for the
+        construction only (the caller's global state is restored), so every process and every run
+        builds the same scene; ``None`` leaves LIBERO's unseeded behaviour.
         """
         path = resolve_bddl(bddl)
         prepare_libero()
         sink = io.StringIO()
-        with contextlib.redirect_stdout(sink) if quiet else contextlib.nullcontext():
-            from libero.libero.envs.env_wrapper import ControlEnv
+        saved = np.random.get_state()
+        if placement_seed is not None:
+            np.random.seed(placement_seed)
+        try:
+            with contextlib.redirect_stdout(sink) if quiet else contextlib.nullcontext():
+                from libero.libero.envs.env_wrapper import ControlEnv
 
-            control_env = ControlEnv(
-                bddl_file_name=str(path),
-                has_renderer=False,
-                has_offscreen_renderer=False,
-                use_camera_obs=False,
-                hard_reset=False,
-                control_freq=CONTROL_FREQ,
-            )
+                control_env = ControlEnv(
+                    bddl_file_name=str(path),
+                    has_renderer=False,
+                    has_offscreen_renderer=False,
+                    use_camera_obs=False,
+                    hard_reset=False,
+                    control_freq=CONTROL_FREQ,
+                )
+        finally:
+            np.random.set_state(saved)
         return cls(control_env)
 
     def step(self, action: np.ndarray) -> None:
