@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from teacher_toys import BandStudent, mean_dim, toy_space, train
 
 from leacl.teachers import make
+
+from .teacher_toys import BandStudent, mean_dim, toy_space, train
 
 
 def uniform_baseline(episodes: int, warmup: int, **student) -> dict[str, float]:

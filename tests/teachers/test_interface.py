@@ -6,10 +6,11 @@ import json
 
 import numpy as np
 import pytest
-from teacher_toys import toy_space
 
 from leacl.teachers import (Dim, MissingRequirementError, StateError, TaskIdError, TaskSpace,
                             available, make, teacher_class)
+
+from .teacher_toys import toy_space
 
 ALL = sorted(available())
 # Small refit/split sizes so every algorithm's model is active within a few hundred episodes.

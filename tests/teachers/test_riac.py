@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from teacher_toys import toy_space
 
 from leacl.teachers import make
 from leacl.teachers.riac import _alp_batch, _Region
+
+from .teacher_toys import toy_space
 
 
 def region_with(perfs: list[float]) -> _Region:

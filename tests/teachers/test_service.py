@@ -6,9 +6,10 @@ import threading
 import time
 
 import pytest
-from teacher_toys import toy_space
 
 from leacl.teachers import RandomTeacher, Task, TaskIdError, Teacher, TeacherService, make
+
+from .teacher_toys import toy_space
 
 
 class RacyTeacher(RandomTeacher):
