@@ -98,6 +98,11 @@ def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
     return labels
 
 
+def _starts_of(sizes: np.ndarray) -> np.ndarray:
+    """Offsets of consecutive segments of the given sizes."""
+    return np.concatenate([[0], np.cumsum(sizes)[:-1]])
+
+
 _BLAS: ThreadpoolController | None = None
 
 
@@ -147,7 +152,7 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     xc = x - center
     features = np.hstack([(xc[:, :, None] * xc[:, None, :]).reshape(n, dim * dim), xc,
                           np.ones((n, 1))])
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    starts = _starts_of(sizes)
     seg = np.repeat(np.arange(len(sizes)), sizes)
     eye = reg_covar * np.eye(dim)
 
@@ -203,7 +208,7 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
             staying = ~leaving
             comps, dens, total, active = comps[staying], dens[staying], total[~done], active[~done]
             a_seg = np.repeat(np.arange(len(active)), sizes[active])
-            a_starts = starts_of(sizes[active])
+            a_starts = _starts_of(sizes[active])
         log_w, means, covs = m_step(dens / total[a_seg])
 
     n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
@@ -212,11 +217,6 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     part = slice(starts[best], starts[best] + sizes[best])
     return Mixture(np.exp(final_log_w[part]), final_means[part] + center,
                    final_covs[part].copy())
-
-
-def starts_of(sizes: np.ndarray) -> np.ndarray:
-    """Offsets of consecutive segments of the given sizes."""
-    return np.concatenate([[0], np.cumsum(sizes)[:-1]])
 
 
 class MixtureSampler:
