@@ -177,6 +177,27 @@ def _spd_inverse(a: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _spd_inverse3(a: np.ndarray) -> np.ndarray:
+    """Closed-form inverse of a symmetric 3x3 matrix; ``pinv`` when near singular."""
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+    scale = max(abs(a[0, 0]), abs(a[1, 1]), abs(a[2, 2]))
+    if not det > 1e-15 * scale * scale * scale:
+        return np.ascontiguousarray(np.linalg.pinv(a))
+    inv = np.empty((3, 3))
+    inv[0, 0], inv[1, 0], inv[2, 0] = c00 / det, c01 / det, c02 / det
+    inv[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) / det
+    inv[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) / det
+    inv[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) / det
+    inv[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) / det
+    inv[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) / det
+    inv[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) / det
+    return inv
+
+
+@numba.njit(cache=True)
 def _osc_substep(
     new_goal: bool,
     action: np.ndarray,
@@ -244,8 +265,8 @@ def _osc_substep(
         x = np.ascontiguousarray(np.dot(np.linalg.inv(mass), j_full.T.copy()))
     lambda_full_inv = _matmul(j_full, x)
     lambda_full = _spd_inverse(lambda_full_inv)
-    lambda_pos = _spd_inverse(lambda_full_inv[0:3, 0:3].copy())
-    lambda_ori = _spd_inverse(lambda_full_inv[3:6, 3:6].copy())
+    lambda_pos = _spd_inverse3(lambda_full_inv[0:3, 0:3])
+    lambda_ori = _spd_inverse3(lambda_full_inv[3:6, 3:6])
     j_bar = _matmul(x, lambda_full)
     # nullspace = I - Jbar J ; decoupled wrench = [Lambda_pos F, Lambda_ori T]
     nullspace = _matmul(j_bar, j_full)
