@@ -5,8 +5,9 @@ a controller object that copies every array, and an observable system. The physi
 per 2 ms substep: positions/velocities propagated (``mj_step1``), the end-effector Jacobian and the
 mass matrix, the OSC torque, the gripper command, and the integration (``mj_step2``). This module
 does exactly that, in one compiled loop over the 25 substeps, reproducing robosuite's arithmetic
-(including the float32 ``quat2mat`` used for the rotation goal) with Cholesky solves in place of
-``inv``/``pinv`` (equal for well-conditioned matrices; ``pinv`` is used near singularity), so
+(including the float32 ``quat2mat`` used for the rotation goal) with Cholesky solves and 3x3
+closed forms in place of ``inv``/``pinv`` (equal for well-conditioned matrices; ``pinv`` is used
+near singularity), so
 trajectories match stock LIBERO to floating-point rounding.
 
 Controller state that robosuite keeps across env steps, and which therefore must be reset with
