@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -98,3 +99,24 @@ def test_soft_reset_is_cheap(scene, init) -> None:
         state.soft_reset(scene, init)
         times.append(time.perf_counter() - start)
     assert np.median(times) < 2e-3
+
+
+def test_logged_controls_replayed_open_loop_give_the_same_trajectory(scene, init) -> None:
+    """mj_step1/kernel/mj_step2 is exactly mj_step with the kernel's controls (bitwise)."""
+    from mujoco import rollout
+
+    m, d = scene.model, scene.data
+    actions = random_actions(10, seed=4)
+    log = np.zeros((len(actions), scene.index.n_substeps, m.nu))
+    state.soft_reset(scene, init)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    start = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, start, spec)
+    for i, action in enumerate(actions):
+        scene.controller.step(action, ctrl_log=log[i])
+    final = np.zeros_like(start)
+    mujoco.mj_getState(m, d, final, spec)
+    replayed = rollout.rollout(m, d, start, log.reshape(1, -1, m.nu))[0][0, -1]
+    np.testing.assert_array_equal(replayed, final)
+    with pytest.raises(ValueError, match="ctrl_log"):
+        scene.controller.step(actions[0], ctrl_log=np.zeros((3, m.nu)))

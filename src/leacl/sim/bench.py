@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from leacl.sim.scene import BENCHMARK_SCENES
 
@@ -49,7 +50,7 @@ class SceneResult:
     stock_sps: float
     """Stock ``ControlEnv.step`` (robosuite controller, observables, goal check twice)."""
     ceiling_sps: float
-    """Raw physics: ``mj_step(model, data, 25)`` per env step, replaying our controls (held)."""
+    """Raw physics: 25 ``mj_step`` per env step in C, replaying our per-substep controls."""
     ours_reset_ms: float
     """``LiberoEnv.reset`` from a LIBERO init state (soft: state writes + ``mj_forward``)."""
     stock_reset_ms: float
@@ -58,6 +59,8 @@ class SceneResult:
     """Stock ``ControlEnv(hard_reset=False).reset`` (still re-samples the placement)."""
     wall_sps: dict[str, float] = field(default_factory=dict)
     """The same step rates by wall clock (``ours``, ``nogoal``, ``stock``, ``ceiling``)."""
+    ceiling_replay_deviation: float = 0.0
+    """Max |state| difference between the replayed and our final state (0: same trajectory)."""
 
     @property
     def speedup(self) -> float:
@@ -145,26 +148,31 @@ def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
         it = iter(actions)
         return _rates(cfg.steps, lambda: stock.step(next(it)))
 
-    # The ceiling replays our controls (held for each env step) so it visits the same contact
-    # states as our run; holding one arbitrary control for 300 steps flings the arm around.
-    controls = np.zeros((cfg.steps, m.nu))
+    # The ceiling replays, open loop in C (mujoco.rollout), the per-substep controls of our
+    # run, so it integrates exactly our trajectory: same contacts, same solver work.
+    n_sub = scene.index.n_substeps
+    controls = np.zeros((cfg.steps, n_sub, m.nu))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    start_state = np.zeros(mujoco.mj_stateSize(m, spec))
 
     def record_controls() -> None:
         env.reset(options={"sim_state": init})
+        mujoco.mj_getState(m, d, start_state, spec)
         for i, action in enumerate(actions):
-            env.step(action)
-            controls[i] = d.ctrl
+            scene.controller.step(action, ctrl_log=controls[i])
+        replayed = rollout.rollout(m, d, start_state, controls.reshape(1, -1, m.nu))[0][0, -1]
+        final = np.zeros_like(start_state)
+        mujoco.mj_getState(m, d, final, spec)
+        deviation["ceiling"] = float(np.abs(replayed - final).max())
 
     def run_ceiling() -> tuple[float, float]:
         env.reset(options={"sim_state": init})
-        it = iter(controls)
+        flat = controls.reshape(1, -1, m.nu)
+        cpu, wall = time.process_time(), time.perf_counter()
+        rollout.rollout(m, d, start_state, flat)
+        return cfg.steps / (time.process_time() - cpu), cfg.steps / (time.perf_counter() - wall)
 
-        def step() -> None:
-            d.ctrl[:] = next(it)
-            mujoco.mj_step(m, d, scene.index.n_substeps)
-
-        return _rates(cfg.steps, step)
-
+    deviation: dict[str, float] = {}
     record_controls()  # also the warm-up: numba cache load, first-step work
     run_stock()
     runs = {"ours": run_ours, "nogoal": run_ours_nogoal, "stock": run_stock,
@@ -195,6 +203,7 @@ def bench_scene(key: str, cfg: BenchConfig) -> SceneResult:
         stock_reset_ms=stock_hard,
         stock_soft_reset_ms=stock_soft,
         wall_sps={k: statistics.median(s[1] for s in v) for k, v in samples.items()},
+        ceiling_replay_deviation=deviation["ceiling"],
     )
 
 
@@ -259,7 +268,7 @@ def format_markdown(result: BenchResult) -> str:
         ("ours: env steps/s (stock goal check)", lambda r: f"{r.ours_env_sps:.0f}"),
         ("ours: env steps/s (constant goal)", lambda r: f"{r.ours_env_nogoal_sps:.0f}"),
         ("stock ControlEnv steps/s", lambda r: f"{r.stock_sps:.0f}"),
-        ("raw physics ceiling (mj_step x25)", lambda r: f"{r.ceiling_sps:.0f}"),
+        ("raw physics ceiling (mj_step x25, same trajectory)", lambda r: f"{r.ceiling_sps:.0f}"),
         ("ours / stock", lambda r: f"{r.speedup:.2f}x"),
         ("ours / ceiling", lambda r: f"{100 * r.ceiling_fraction:.0f}%"),
         ("ours (constant goal) / ceiling",

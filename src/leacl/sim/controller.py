@@ -327,11 +327,13 @@ def _control_step(
     state: np.ndarray,
     params: np.ndarray,
     idx: np.ndarray,
+    ctrl_log: np.ndarray,
 ) -> None:
     """One env step: per substep ``mj_step1`` -> Jacobian + mass matrix -> OSC -> ``mj_step2``.
 
     The array arguments are views of the ``MjData`` behind ``data_ptr`` (or our buffers), so the
-    kernel reads what the C calls just computed.
+    kernel reads what the C calls just computed. ``ctrl_log`` (``n_substeps x nu``, or 0 rows
+    for none) receives each substep's controls.
     """
     nv = qvel.shape[0]
     jacp = jac.ctypes.data
@@ -343,6 +345,8 @@ def _control_step(
         _mj_full_m(model_ptr, data_ptr, full_m.ctypes.data)
         _osc_substep(i == 0, action, jac, full_m, qpos, qvel, qfrc_bias, site_xpos, site_xmat,
                      ctrl, state, params, idx)
+        if ctrl_log.shape[0] > 0:
+            ctrl_log[i, :] = ctrl
         _mj_step2(model_ptr, data_ptr)
 
 
@@ -412,6 +416,7 @@ class OscController:
         self._jac = np.zeros((6, model.nv))
         self._full_m = np.zeros((model.nv, model.nv))
         self._action = np.zeros(7)
+        self._no_log = np.zeros((0, model.nu))
         # Cached views: MjData attribute access allocates a new numpy wrapper each time.
         self._qpos = data.qpos
         self._qvel = data.qvel
@@ -447,11 +452,19 @@ class OscController:
         self.state[_S_ORI:_S_GRIP] = self._site_xmat[self._site]
         self.state[_S_GRIP:_S_END] = 0.0
 
-    def step(self, action: np.ndarray) -> None:
-        """Apply one 7-D action (validated by the caller) for ``n_substeps`` physics steps."""
+    def step(self, action: np.ndarray, ctrl_log: np.ndarray | None = None) -> None:
+        """Apply one 7-D action (validated by the caller) for ``n_substeps`` physics steps.
+
+        ``ctrl_log``, if given (``n_substeps x nu`` float64), receives every substep's controls,
+        e.g. to replay the exact trajectory open loop (the benchmark's physics ceiling).
+        """
+        if ctrl_log is None:
+            ctrl_log = self._no_log
+        elif ctrl_log.shape != (self.n_substeps, self.model.nu) or ctrl_log.dtype != np.float64:
+            raise ValueError(f"ctrl_log must be float64 of shape {(self.n_substeps, self.model.nu)}")
         self._action[:] = action
         _control_step(
             self._model_ptr, self._data_ptr, self.n_substeps, self._action, self._jac,
             self._full_m, self._qpos, self._qvel, self._qfrc_bias, self._site_xpos,
-            self._site_xmat, self._ctrl, self.state, self._params, self._idx,
+            self._site_xmat, self._ctrl, self.state, self._params, self._idx, ctrl_log,
         )
