@@ -16,7 +16,7 @@ def bench(
         None, "--scene", help="Benchmark key (drawer, bowl, ketchup, moka, mug) or BDDL path; "
         "repeat for several. Default: all five."),
     steps: int = typer.Option(300, "--steps", help="Env steps per timing round."),
-    rounds: int = typer.Option(3, "--rounds", help="Alternating rounds; medians are reported."),
+    rounds: int = typer.Option(5, "--rounds", help="Alternating rounds; the best is reported."),
     vec_scene: str = typer.Option("drawer", "--vec-scene",
                                   help="Scene for the 1- vs 2-worker vector env ('' skips)."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
