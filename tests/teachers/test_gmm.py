@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from sklearn.mixture import GaussianMixture
 
-from leacl.teachers import _gmm
+from leacl.teachers import _gmm, _kernels
+
+from . import gmm_reference
 
 
 def clusters(seed: int = 0) -> np.ndarray:
@@ -86,3 +88,70 @@ def test_sampler_is_proportional_to_scores() -> None:
 def test_too_many_components_is_an_error() -> None:
     with pytest.raises(ValueError, match="cannot fit k=20"):
         _gmm.fit_best_mixture(np.zeros((10, 2)), [2, 20], np.random.default_rng(0))
+
+
+# ---------------------------------------------------------------- numba kernels vs numpy reference
+
+def _alp_window_data(seed: int = 0) -> np.ndarray:
+    """(task, ALP) points like ALP-GMM's: four unit dims and an ALP column of mostly 0 and 1."""
+    rng = np.random.default_rng(seed)
+    x = np.column_stack([rng.random((150, 4)), (rng.random(150) < 0.3).astype(float)])
+    return x
+
+
+@pytest.mark.parametrize("make_x", [clusters, lambda: clusters(1), _alp_window_data])
+def test_kmeans_kernel_matches_the_numpy_reference(make_x) -> None:
+    x = make_x()
+    xc = x - x.mean(axis=0)
+    sizes = np.arange(2, 11)
+    ours = _gmm._kmeans_labels(xc, sizes, np.random.default_rng(5), 10)
+    rng = np.random.default_rng(5)
+    theirs = gmm_reference._kmeans_labels(xc, sizes, rng, 10)
+    np.testing.assert_array_equal(ours, theirs)
+
+
+@pytest.mark.parametrize("make_x", [clusters, lambda: clusters(1), _alp_window_data])
+def test_em_kernel_matches_the_numpy_reference(make_x, monkeypatch) -> None:
+    """Same starting labels: the same fit for every k, to rounding."""
+    x = make_x()
+    sizes = np.arange(2, 11)
+    labels = _gmm._kmeans_labels(x - x.mean(axis=0), sizes, np.random.default_rng(3), 10)
+    for i, k in enumerate(sizes):
+        monkeypatch.setattr(_gmm, "_kmeans_labels", lambda *args, i=i: labels[i:i + 1])
+        ours = _gmm.fit_best_mixture(x, [int(k)], None)
+        weights, means, covs, mean_ll = gmm_reference._fit_best_mixture(
+            x, [int(k)], None, kmeans=lambda *args, i=i: labels[i:i + 1])
+        np.testing.assert_allclose(ours.weights, weights, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(ours.means, means, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(ours.covariances, covs, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("make_x", [clusters, _alp_window_data])
+def test_whole_refit_matches_the_numpy_reference(make_x) -> None:
+    x = make_x()
+    rng_ours, rng_theirs = np.random.default_rng(11), np.random.default_rng(11)
+    ours = _gmm.fit_best_mixture(x, range(2, 11), rng_ours)
+    weights, means, covs, _ = gmm_reference._fit_best_mixture(x, range(2, 11), rng_theirs)
+    assert ours.k == len(weights)
+    np.testing.assert_allclose(ours.means, means, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ours.covariances, covs, rtol=0, atol=1e-9)
+    assert rng_ours.bit_generator.state == rng_theirs.bit_generator.state
+
+
+def test_vectorised_exp_is_within_one_ulp_of_libm() -> None:
+    rng = np.random.default_rng(0)
+    v = -np.concatenate([rng.random(20000) * 700, rng.random(20000), [0.0, 600.0, 5e-324,
+                                                                      np.log(2) / 2]])
+    v = v.reshape(2, -1)
+    out = np.empty_like(v)
+    _kernels._exp_floored(v.copy(), out, out.view(np.int64))
+    expected = np.exp(np.maximum(v, -600.0))
+    assert np.max(np.abs(out - expected) / np.spacing(expected)) <= 1.0
+
+
+def test_alp_kernel_matches_the_numpy_reference() -> None:
+    rng = np.random.default_rng(0)
+    units, perfs = rng.random((650, 4)), (rng.random(650) < 0.5).astype(float)
+    for m in (150, 400, 650):
+        np.testing.assert_array_equal(_kernels.window_alp(units, perfs, m, 150, 500),
+                                      gmm_reference.window_alp(units, perfs, m, 150, 500))

@@ -1,22 +1,22 @@
-"""Gaussian mixtures for the GMM teachers: batched EM with AIC model selection, and sampling.
+"""Gaussian mixtures for the GMM teachers: EM for many k with AIC model selection, and sampling.
 
 The GMM teachers refit mixtures with k = 2..10 components every ``fit_rate`` episodes;
 TeachMyAgent creates one ``sklearn.mixture.GaussianMixture`` per k, about 50 ms of CPU per
-refit, i.e. over 300 us per episode at ``fit_rate=150``. Here all candidates run *together*:
-their components are stacked into one batch, one matrix product against precomputed features
-gives every log-density, each model's responsibilities are normalised with segmented
-reductions, and models leave the batch as they converge (about 3 ms per refit, see
-``benchmarks/results/teachers.md``). The algorithm is sklearn's full-covariance EM: k-means
-initialisation, ``reg_covar`` added to each covariance, convergence when the mean
-log-likelihood per sample changes by less than ``tol``. Given the same starting labels it
-reproduces sklearn's fits (``tests/teachers/test_gmm.py``). All randomness comes from the
-teacher's generator, so fits are deterministic.
+refit, i.e. over 300 us per episode at ``fit_rate=150``. Here the k-means initialisation and EM
+of every candidate run in numba kernels (``_kernels.py``), about 1-3 ms per refit (see
+``benchmarks/results/teachers.md``); an earlier version batched all candidates into numpy
+matrix products and spent most of its time in numpy call overhead. The algorithm is sklearn's
+full-covariance EM: k-means initialisation, ``reg_covar`` added to each covariance,
+convergence when the mean log-likelihood per sample changes by less than ``tol``. Given the
+same starting labels it reproduces sklearn's fits (``tests/teachers/test_gmm.py``). All
+randomness comes from the teacher's generator, so fits are deterministic.
 """
 
 from __future__ import annotations
 
 import math
 from abc import abstractmethod
+from bisect import bisect_right
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from leacl.teachers import _kernels
 from leacl.teachers.base import Teacher
 
 _LOG_2PI = math.log(2.0 * math.pi)
@@ -53,49 +54,26 @@ class Mixture:
 
 def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
                    max_iter: int) -> np.ndarray:
-    """Greedy k-means++ seeding and Lloyd iterations for every ``k`` at once; (models, n).
+    """Greedy k-means++ seeding and Lloyd iterations for every ``k``; labels (models, n).
 
     sklearn's GaussianMixture (what TeachMyAgent calls) initialises EM from k-means labels, and
     the initialisation decides which local optimum EM reaches: with plain random seeds, AIC
     picked 9 components for three clean clusters. So this follows sklearn's KMeans: each new
-    seed is the best of ``2 + log(k)`` candidates drawn in proportion to the squared distance
-    to the seeds so far, then Lloyd steps run until the labels stop changing or ``max_iter``
-    steps (sklearn: 300; EM refines the result anyway, and the seeding is what matters). All
-    candidate ``k`` share one padded (models, k_max, ...) array; squared distances between
-    data points are computed once, so seeding needs no per-step distance computations.
+    seed is the best of ``2 + log(k_max)`` candidates drawn in proportion to the squared
+    distance to the seeds so far, then Lloyd steps run until the labels stop changing or
+    ``max_iter`` steps (sklearn: 300; EM refines the result anyway, and the seeding is what
+    matters). The random numbers are drawn here, in the order the batched numpy version drew
+    them (first seeds of all models, then one (models, trials) block per further seed), and
+    the numba kernel :func:`leacl.teachers._kernels.kmeans_labels` does the rest.
     """
     n = len(x)
+    sizes = np.asarray(sizes, dtype=np.int64)
     n_models, k_max = len(sizes), int(sizes.max())
     trials = 2 + int(math.log(k_max))
-    sq = (x ** 2).sum(axis=1)
-    pairwise = np.maximum(sq[:, None] + sq[None, :] - 2.0 * x @ x.T, 0.0)
-    seeds = np.zeros((n_models, k_max), dtype=int)
-    seeds[:, 0] = rng.integers(n, size=n_models)
-    d2 = pairwise[seeds[:, 0]]
-    rows = np.arange(n_models)
-    for j in range(1, k_max):
-        cumulative = np.cumsum(d2, axis=1)
-        targets = rng.random((n_models, trials)) * cumulative[:, -1:]
-        picks = np.minimum((cumulative[:, None, :] < targets[:, :, None]).sum(axis=2), n - 1)
-        candidate_d2 = np.minimum(d2[:, None, :], pairwise[picks])
-        best = candidate_d2.sum(axis=2).argmin(axis=1)
-        seeds[:, j] = picks[rows, best]
-        d2 = candidate_d2[rows, best]
-    centers = x[seeds]
-    padding = np.arange(k_max)[None, :] >= sizes[:, None]
-    centers[padding] = 1e100  # padded slots of smaller models: too far away to win a point
-    labels = np.full((n_models, n), -1)
-    for _ in range(max_iter):
-        dist = (centers ** 2).sum(axis=-1)[:, :, None] - 2.0 * centers @ x.T
-        new_labels = dist.argmin(axis=1)
-        if np.array_equal(new_labels, labels):
-            break
-        labels = new_labels
-        onehot = (labels[:, None, :] == np.arange(k_max)[None, :, None]).astype(float)
-        counts = onehot.sum(axis=2)
-        moved = (onehot @ x) / np.maximum(counts, 1.0)[:, :, None]
-        centers = np.where((counts > 0)[:, :, None], moved, centers)
-    return labels
+    first = rng.integers(n, size=n_models).astype(np.int64)
+    uniforms = rng.random((k_max - 1, n_models, trials))
+    return _kernels.kmeans_labels(np.ascontiguousarray(x, dtype=float), sizes, first, uniforms,
+                                  int(max_iter))
 
 
 def _starts_of(sizes: np.ndarray) -> np.ndarray:
@@ -136,87 +114,30 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     Mirrors sklearn's ``GaussianMixture(covariance_type="full")`` defaults: k-means
     initialisation (at most ``kmeans_iter`` Lloyd steps), ``reg_covar`` added to each covariance,
     stop when the mean log-likelihood per sample changes by less than ``tol`` or after
-    ``max_iter`` steps. Work is batched: one matrix product against precomputed features
-    ``[x x^T, x, 1]`` gives every component's log-density, models leave the batch as they
-    converge, and responsibilities reuse the exponentials of the E-step. Fits start from
+    ``max_iter`` steps. The EM loop is :func:`leacl.teachers._kernels.em_fit`, one model
+    after the other, each stopping at its own convergence. Fits start from
     scratch every time, as in TeachMyAgent: warm-starting from the previous fit was tried and
     made Covar-GMM cling to regions whose progress had stopped.
 
     :raises ValueError: when some ``k`` exceeds the number of points.
     """
     n, dim = x.shape
-    sizes = np.array(ks, dtype=int)
+    sizes = np.array(ks, dtype=np.int64)
     if sizes.max() > n:
         raise ValueError(f"cannot fit k={sizes.max()} components to {n} points")
     center = x.mean(axis=0)  # centred data keep E[xx^T] - mu mu^T accurate for large returns
-    xc = x - center
-    features = np.hstack([(xc[:, :, None] * xc[:, None, :]).reshape(n, dim * dim), xc,
-                          np.ones((n, 1))])
-    starts = _starts_of(sizes)
-    seg = np.repeat(np.arange(len(sizes)), sizes)
-    eye = reg_covar * np.eye(dim)
-
-    def m_step(resp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        sums = resp @ features
-        nk = sums[:, -1] + 10.0 * np.finfo(float).eps
-        mu = sums[:, dim * dim:dim * dim + dim] / nk[:, None]
-        cov = sums[:, :dim * dim].reshape(-1, dim, dim) / nk[:, None, None]
-        return np.log(nk / n), mu, cov - mu[:, :, None] * mu[:, None, :] + eye
-
-    labels = _kmeans_labels(xc, sizes, rng, kmeans_iter)
-    resp = np.zeros((len(seg), n))
-    resp[(starts[:, None] + labels).ravel(), np.tile(np.arange(n), len(sizes))] = 1.0
-    log_w, means, covs = m_step(resp)
-    # Converged models leave the working arrays; their parameters are kept in these.
-    final_log_w, final_means, final_covs = log_w.copy(), means.copy(), covs.copy()
-
-    mean_ll = np.full(len(sizes), -np.inf)
-    active = np.arange(len(sizes))  # models still iterating
-    comps = np.arange(len(seg))  # their components, indices into the full arrays
-    a_seg, a_starts = seg, starts
-    for iteration in range(max_iter + 1):
-        chol = np.linalg.cholesky(covs)
-        precision = np.linalg.inv(covs)
-        p_mu = np.einsum("cde,ce->cd", precision, means)
-        const = (log_w - np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-                 - 0.5 * (dim * _LOG_2PI + np.einsum("cd,cd->c", p_mu, means)))
-        log_p = np.hstack([-0.5 * precision.reshape(-1, dim * dim), p_mu,
-                           const[:, None]]) @ features.T
-        # Normalise within each model, shifting each point by its overall maximum. Exponents
-        # are floored at -600: exp() of numbers that underflow is ~15x slower, and terms below
-        # e^-600 cannot matter next to the e^0 of a model's best component. A model whose
-        # best component is that far below the overall best is renormalised by its own peak.
-        shift = log_p.max(axis=0)
-        dens = np.exp(np.maximum(log_p - shift, -600.0))
-        total = np.add.reduceat(dens, a_starts, axis=0)
-        if total.min() < 1e-250:
-            shift = np.maximum.reduceat(log_p, a_starts, axis=0)[a_seg]
-            dens = np.exp(np.maximum(log_p - shift, -600.0))
-            total = np.add.reduceat(dens, a_starts, axis=0)
-            ll = (shift[a_starts] + np.log(total)).sum(axis=1) / n
-        else:
-            ll = (shift + np.log(total)).sum(axis=1) / n
-        done = (np.abs(ll - mean_ll[active]) < tol) | (iteration == max_iter)
-        mean_ll[active] = ll
-        if done.any():
-            leaving = done[a_seg]
-            final_log_w[comps[leaving]] = log_w[leaving]
-            final_means[comps[leaving]] = means[leaving]
-            final_covs[comps[leaving]] = covs[leaving]
-            if done.all():
-                break
-            staying = ~leaving
-            comps, dens, total, active = comps[staying], dens[staying], total[~done], active[~done]
-            a_seg = np.repeat(np.arange(len(active)), sizes[active])
-            a_starts = _starts_of(sizes[active])
-        log_w, means, covs = m_step(dens / total[a_seg])
-
+    xc = np.ascontiguousarray(x - center, dtype=float)
+    labels = np.ascontiguousarray(_kmeans_labels(xc, sizes, rng, kmeans_iter), dtype=np.int64)
+    log_w, means, covs, mean_ll, ok = _kernels.em_fit(xc, sizes, labels, int(max_iter),
+                                                      float(tol), float(reg_covar))
+    if not ok:
+        raise np.linalg.LinAlgError("a mixture covariance is not positive definite")
     n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
     aic = -2.0 * n * mean_ll + 2.0 * n_params
     best = int(np.argmin(aic))
-    part = slice(starts[best], starts[best] + sizes[best])
-    return Mixture(np.exp(final_log_w[part]), final_means[part] + center,
-                   final_covs[part].copy())
+    start = int(sizes[:best].sum())
+    part = slice(start, start + int(sizes[best]))
+    return Mixture(np.exp(log_w[part]), means[part] + center, covs[part].copy())
 
 
 class MixtureSampler:
@@ -232,20 +153,25 @@ class MixtureSampler:
         scores = np.maximum(np.asarray(scores, dtype=float), 0.0)
         if not scores.sum() > 0.0:
             scores = np.ones_like(scores)
-        self._cumulative = np.cumsum(scores)
-        self._means = mixture.means[:, :task_dims]
+        cumulative = np.cumsum(scores)
+        # Python lists: bisect on a list and indexing a list of rows cost a fraction of
+        # np.searchsorted and 2-D indexing, and give the same component and the same numbers.
+        self._cumulative = cumulative.tolist()
+        self._total = float(cumulative[-1])
+        self._last = len(cumulative) - 1
+        self._means = list(mixture.means[:, :task_dims].copy())
         marginals = mixture.covariances[:, :task_dims, :task_dims]
-        self._chol = np.linalg.cholesky(marginals)
+        self._chol = list(np.linalg.cholesky(marginals))
         self._task_dims = task_dims
 
     def sample(self, rng: np.random.Generator) -> tuple[np.ndarray, int]:
         """A point clipped to [0, 1]^d and the index of the component it came from."""
-        component = int(np.searchsorted(self._cumulative, rng.random() * self._cumulative[-1],
-                                        side="right"))
-        component = min(component, len(self._cumulative) - 1)
+        component = min(bisect_right(self._cumulative, rng.random() * self._total), self._last)
         z = rng.standard_normal(self._task_dims)
-        point = self._means[component] + self._chol[component] @ z
-        return np.minimum(np.maximum(point, 0.0), 1.0), component
+        point = self._chol[component] @ z
+        point += self._means[component]
+        np.maximum(point, 0.0, out=point)
+        return np.minimum(point, 1.0, out=point), component
 
 
 def check_gmm_hyperparameters(name: str, fit_rate: int, random_task_ratio: float,

@@ -9,10 +9,10 @@ component in proportion to its mean ALP and sampling its task marginal; a share
 progress elsewhere can still be discovered.
 
 Differences from TeachMyAgent: the nearest neighbour is searched in unit coordinates, not raw
-ones (acl.md, "Pitfalls"); ALP values are computed in one vectorised pass at refit time rather
-than one kd-tree query per episode (same values: each episode is compared with the episodes
-reported before it, within the window); and the candidate mixtures are fitted together by a
-batched EM (``_gmm.py``) instead of one sklearn model per k.
+ones (acl.md, "Pitfalls"); ALP values are computed in one pass at refit time (a numba loop)
+rather than one kd-tree query per episode (same values: each episode is compared with the
+episodes reported before it, within the window); and the candidate mixtures are fitted by one
+compiled EM (``_gmm.py``) instead of one sklearn model per k.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers._gmm import (Mixture, MixtureTeacher, blas_single_thread,
-                                 check_gmm_hyperparameters)
+from leacl.teachers import _kernels
+from leacl.teachers._gmm import Mixture, MixtureTeacher, check_gmm_hyperparameters
 from leacl.teachers.base import Task
 from leacl.teachers.space import TaskSpace
 
@@ -68,8 +68,7 @@ class ALPGMMTeacher(MixtureTeacher):
         self._n_rows += 1
         self._n_seen += 1
         if self._n_seen % self.config["fit_rate"] == 0:
-            with blas_single_thread():  # the kNN matrix product is as small as the fit's
-                alp = self._window_alp()
+            alp = self._window_alp()
             self._fit(np.column_stack([self._units[self._n_rows - len(alp):self._n_rows], alp]))
             self._mean_alp = float(alp.mean())
             keep = min(self._n_rows, self.config["alp_buffer"])
@@ -78,20 +77,14 @@ class ALPGMMTeacher(MixtureTeacher):
             self._n_rows = keep
 
     def _window_alp(self) -> np.ndarray:
-        """ALP of the last ``fit_rate`` episodes against their predecessors in the window."""
-        fit_rate, buffer = self.config["fit_rate"], self.config["alp_buffer"]
-        m = self._n_rows
-        units, perfs = self._units[:m], self._perfs[:m]
-        new = np.arange(m - fit_rate, m)
-        sq = (units ** 2).sum(axis=1)
-        dist = sq[new, None] + sq[None, :] - 2.0 * units[new] @ units.T
-        earlier = np.arange(m)[None, :]
-        valid = (earlier < new[:, None]) & (earlier >= new[:, None] - buffer)
-        dist[~valid] = np.inf
-        nearest = np.argmin(dist, axis=1)
-        alp = np.abs(perfs[new] - perfs[nearest])
-        alp[~valid.any(axis=1)] = 0.0  # the very first episode has no predecessor
-        return alp
+        """ALP of the last ``fit_rate`` episodes against their predecessors in the window.
+
+        A numba loop over the preallocated history (:func:`_kernels.window_alp`): the nearest
+        earlier row by squared distance, first minimum on ties; the very first episode, with no
+        predecessor, gets ALP 0.
+        """
+        return _kernels.window_alp(self._units, self._perfs, self._n_rows,
+                                   self.config["fit_rate"], self.config["alp_buffer"])
 
     def _scores(self, mixture: Mixture) -> np.ndarray:
         return mixture.means[:, -1]  # mean ALP of each component (TMA)
