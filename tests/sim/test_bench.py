@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from leacl.sim.bench import BenchConfig, BenchResult, SceneResult, VecResult, bench_scene, format_markdown
+from leacl.sim.bench import (
+    BenchConfig,
+    BenchResult,
+    SceneResult,
+    VecResult,
+    bench_scene,
+    format_markdown,
+)
 
 
 def _fake(scene: str, ours: float) -> SceneResult:

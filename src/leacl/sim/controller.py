@@ -89,7 +89,9 @@ def _quat2mat_xyzw(quaternion: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _set_goal(action: np.ndarray, ee_pos: np.ndarray, ee_ori: np.ndarray, state: np.ndarray) -> None:
+def _set_goal(
+    action: np.ndarray, ee_pos: np.ndarray, ee_ori: np.ndarray, state: np.ndarray
+) -> None:
     """robosuite ``OperationalSpaceController.set_goal`` for fixed impedance, delta control."""
     delta = np.empty(6)
     for k in range(6):
@@ -461,7 +463,8 @@ class OscController:
         if ctrl_log is None:
             ctrl_log = self._no_log
         elif ctrl_log.shape != (self.n_substeps, self.model.nu) or ctrl_log.dtype != np.float64:
-            raise ValueError(f"ctrl_log must be float64 of shape {(self.n_substeps, self.model.nu)}")
+            shape = (self.n_substeps, self.model.nu)
+            raise ValueError(f"ctrl_log must be float64 of shape {shape}")
         self._action[:] = action
         _control_step(
             self._model_ptr, self._data_ptr, self.n_substeps, self._action, self._jac,

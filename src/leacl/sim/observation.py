@@ -31,7 +31,7 @@ GOAL_FIELD = "goal"
 
 
 def default_observed_bodies(index: SceneIndex) -> tuple[str, ...]:
-    """Task-relevant bodies: BDDL ``obj_of_interest`` that are objects or fixtures, else all objects."""
+    """Task-relevant bodies: BDDL ``obj_of_interest`` objects or fixtures, else all objects."""
     named = tuple(n for n in index.objects_of_interest if n in index.objects or n in index.fixtures)
     return named or tuple(index.objects)
 

@@ -27,7 +27,9 @@ BENCHMARK_SCENES: dict[str, str] = {
     "bowl": "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl",
     "ketchup": "libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl",
     "moka": "libero_10/KITCHEN_SCENE3_turn_on_the_stove_and_put_the_moka_pot_on_it.bddl",
-    "mug": "libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl",
+    "mug": (
+        "libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl"
+    ),
 }
 
 #: robosuite 1.4 defaults that LIBERO keeps: 20 Hz policy, 2 ms physics.
@@ -97,8 +99,8 @@ class ObjectRef:
 class FixtureRef:
     """A fixture: its root body is welded to the world at ``model.body_pos``/``body_quat``.
 
-    ``default_pos``/``default_quat`` record the placement LIBERO sampled at build time; it is part of
-    the scene, not of the state vector, so :func:`leacl.sim.state.set_fixture_pose` writes it.
+    ``default_pos``/``default_quat`` record the placement LIBERO sampled at build time; it is part
+    of the scene, not of the state vector, so :func:`leacl.sim.state.set_fixture_pose` writes it.
     """
 
     name: str
@@ -184,7 +186,9 @@ class Scene:
         self.controller = OscController(self.model, self.data, arm, self.index.n_substeps)
 
     @classmethod
-    def build(cls, bddl: str | Path, *, placement_seed: int | None = 0, quiet: bool = True) -> Scene:
+    def build(
+        cls, bddl: str | Path, *, placement_seed: int | None = 0, quiet: bool = True
+    ) -> Scene:
         """Construct LIBERO's problem for ``bddl`` once (no renderer, no cameras).
 
         ``hard_reset=False`` so that nothing LIBERO does later (e.g. a stock ``reset()`` for
@@ -222,7 +226,7 @@ class Scene:
         self.controller.step(action)
 
     def warning_count(self) -> int:
-        """Total MuJoCo warnings since the last reset (see :func:`leacl.sim.state.clear_dynamics`)."""
+        """MuJoCo warnings since the last reset (:func:`leacl.sim.state.clear_dynamics`)."""
         return sum(w.number for w in self.warnings)
 
     def check_goal(self) -> bool:

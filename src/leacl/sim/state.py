@@ -92,7 +92,8 @@ def set_object_pose(
     try:
         ref = scene.index.objects[object_name]
     except KeyError:
-        raise KeyError(f"no movable object {object_name!r}; known: {sorted(scene.index.objects)}") from None
+        known = sorted(scene.index.objects)
+        raise KeyError(f"no movable object {object_name!r}; known: {known}") from None
     qpos = scene.data.qpos
     qpos[ref.qpos_adr : ref.qpos_adr + 3] = pos
     if quat_wxyz is not None:
@@ -109,7 +110,8 @@ def set_fixture_pose(
     try:
         ref = scene.index.fixtures[fixture_name]
     except KeyError:
-        raise KeyError(f"no fixture {fixture_name!r}; known: {sorted(scene.index.fixtures)}") from None
+        known = sorted(scene.index.fixtures)
+        raise KeyError(f"no fixture {fixture_name!r}; known: {known}") from None
     scene.model.body_pos[ref.body_id] = ref.default_pos if pos is None else pos
     scene.model.body_quat[ref.body_id] = ref.default_quat if quat_wxyz is None else quat_wxyz
 

@@ -259,7 +259,8 @@ class LiberoVecEnv(VecEnv):
                 info, self.reset_infos[i] = pickle.loads(payload)
                 info = dict(info)
                 info["terminal_observation"] = buf.terminal_obs[i].copy()
-                info["TimeLimit.truncated"] = bool(flags[i, _TRUNCATED] and not flags[i, _TERMINATED])
+                info["TimeLimit.truncated"] = bool(
+                    flags[i, _TRUNCATED] and not flags[i, _TERMINATED])
             else:
                 info = {}
             info["is_success"] = bool(flags[i, _SUCCESS])
