@@ -20,6 +20,7 @@ import numpy as np
 from leacl.sim import state
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
+from leacl.spec.instance import Instance
 
 GoalFn = Callable[[Scene], bool]
 """Success test on the current scene state; the predicates engineer provides fast ones."""
@@ -84,6 +85,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
         )
         self._steps = 0
+        self._instances: Any = None  # InstanceApplier, built on first instance
 
     # ----------------------------------------------------------------------------- gym API
     def reset(
@@ -167,19 +169,16 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         """Flat ``[time, qpos, qvel]`` of the current state (e.g. to start a later episode)."""
         return state.get_flat_state(self.scene)
 
-    def _apply_instance(self, instance: Any) -> None:
-        """Hook for task instances (``options["instance"]``), filled by the task-instance work.
+    def _apply_instance(self, instance: Instance) -> None:
+        """Construct the instance's init literals on the restored state and make its goal this
+        episode's success test (see :mod:`leacl.sim.instances`)."""
+        if not isinstance(instance, Instance):
+            raise TypeError(f"options['instance'] must be a leacl Instance, got {type(instance)}")
+        if self._instances is None:
+            from leacl.sim.instances import InstanceApplier
 
-        Contract: called after the base state has been restored and committed. An instance must
-        (1) apply its init overrides with the setters of :mod:`leacl.sim.state`
-        (``set_object_pose``, ``set_articulation``, ``set_fixture_pose``, ``set_robot_joints``)
-        followed by ``state.commit(self.scene)``, and (2) set ``self.goal_fn`` to the compiled
-        goal formula. Until then, passing an instance is an error rather than silently ignored.
-        """
-        raise NotImplementedError(
-            "reset(options={'instance': ...}) is not implemented yet: task instances (goal formula "
-            "+ init overrides) are added on top of leacl.sim.state by the samplers/predicates work"
-        )
+            self._instances = InstanceApplier(self.scene)
+        self.goal_fn = self._instances.apply(instance, self.np_random)
 
     # --------------------------------------------------------------------------- internals
     def _observe(self) -> np.ndarray:
