@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +29,28 @@ class CountingEnv(gym.Env):
         self.t += 1
         obs = np.array([self.t, action[0]], np.float32)
         return obs, float(self.t), self.t == 3, False, {"is_success": self.t == 3}
+
+
+class SleepyEnv(CountingEnv):
+    """Each step blocks 50 ms without using a CPU, so parallel stepping is visible under load."""
+
+    def step(self, action):
+        time.sleep(0.05)
+        return super().step(action)
+
+
+def test_workers_step_concurrently() -> None:
+    venv = LiberoVecEnv([SleepyEnv, SleepyEnv], start_method="fork")
+    try:
+        venv.reset()
+        actions = np.zeros((2, 7), np.float32)
+        start = time.perf_counter()
+        for _ in range(6):
+            venv.step(actions)
+        elapsed = time.perf_counter() - start
+    finally:
+        venv.close()
+    assert elapsed < 0.45, f"6 lockstep steps of 2 x 50 ms took {elapsed:.2f} s (serial: 0.6 s)"
 
 
 @pytest.mark.parametrize("start_method", ["fork", "forkserver", "spawn"])
