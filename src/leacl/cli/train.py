@@ -72,8 +72,11 @@ def run(
     envs: int = typer.Option(2, "--envs"),
     episodes: int = typer.Option(50, "--episodes", help="Chained evaluation episodes."),
     out: Path = typer.Option(None, "--out"),
+    author: str = typer.Option("auto", "--author", help="Where the plan comes from: llm (needs "
+                               "LEACL_LLM_BASE_URL/LEACL_LLM_MODEL), team (a built-in plan), or "
+                               "auto: llm when an endpoint is configured, else team."),
 ) -> None:
-    """Find the scene, take its plan (team-written, else the LLM author), train, evaluate."""
+    """Find the scene, take its plan (LLM author or team-written), train, evaluate."""
     from leacl.spec.catalogue import catalogue
     from leacl.train.evaluate import evaluate_run
     from leacl.train.trainer import train as run_training
@@ -85,27 +88,32 @@ def run(
     entry = match.entry
     console.print(f"scene: [bold]{entry.key}[/bold] ({entry.language})")
     out = out or Path("runs") / f"{entry.name}-{datetime.now():%Y%m%d-%H%M%S}"
-    plan_ref, author = _plan_for(goal, entry.key, out)
-    console.print(f"plan: {plan_ref} (author: {author})")
+    if author not in ("auto", "team", "llm"):
+        raise typer.BadParameter("must be auto, team or llm", param_hint="--author")
+    plan_ref, used = _plan_for(goal, entry.key, out, author)
+    console.print(f"plan: {plan_ref} (author: {used})")
     config = TrainConfig(plan=str(plan_ref), out=str(out), steps=steps, seed=seed, envs=envs)
     result = run_training(config, console=console)
     _print_stages(result.stages, f"trained {result.steps:,} steps in {result.wall_s:.0f} s")
     _print_eval(evaluate_run(out, episodes, seed=seed))
 
 
-def _plan_for(goal: str, key: str, out: Path) -> tuple[Path, str]:
+def _plan_for(goal: str, key: str, out: Path, author: str) -> tuple[Path, str]:
+    from leacl.author.llm import LLMConfig
     from leacl.plan import builtin_plan_for
 
+    configured = LLMConfig.from_env().is_configured
     builtin = builtin_plan_for(key)
-    if builtin is not None:
+    if author == "team" or (author == "auto" and not configured):
+        if builtin is None:
+            raise typer.BadParameter(
+                f"no team-written plan for {key}; configure an LLM endpoint (LEACL_LLM_BASE_URL, "
+                "LEACL_LLM_MODEL; see docs/llm.md) or write a plan and use `leacl train PLAN`",
+                param_hint="GOAL")
         return builtin, "team"
-    from leacl.author.llm import LLMConfig
-
-    if not LLMConfig.from_env().is_configured:
-        raise typer.BadParameter(
-            f"no team-written plan for {key} and no LLM endpoint configured: set "
-            "LEACL_LLM_BASE_URL and LEACL_LLM_MODEL (see docs/llm.md), or write a plan and use "
-            "`leacl train PLAN`", param_hint="GOAL")
+    if not configured:
+        raise typer.BadParameter("--author llm needs LEACL_LLM_BASE_URL and LEACL_LLM_MODEL "
+                                 "(see docs/llm.md)", param_hint="--author")
     from leacl.author.llm import LLMClient
     from leacl.author.llm_author import author_plan
     from leacl.plan import save_plan
