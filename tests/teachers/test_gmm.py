@@ -139,6 +139,9 @@ def test_whole_refit_matches_the_numpy_reference(make_x) -> None:
 
 
 def test_vectorised_exp_is_within_one_ulp_of_libm() -> None:
+    # A fit first: numba compiles a kernel's callees with the caller's fastmath flags, which
+    # once turned the exp's rounding trick into garbage depending on which kernel ran first.
+    _gmm.fit_best_mixture(clusters(), [2, 3], np.random.default_rng(0))
     rng = np.random.default_rng(0)
     v = -np.concatenate([rng.random(20000) * 700, rng.random(20000), [0.0, 600.0, 5e-324,
                                                                       np.log(2) / 2]])

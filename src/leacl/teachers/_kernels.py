@@ -203,10 +203,10 @@ def _m_step(xt: np.ndarray, products: np.ndarray, pairs: np.ndarray, resp: np.nd
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray,
-            resp: np.ndarray, bits: np.ndarray, log_p: np.ndarray) -> tuple[float, bool]:
-    """Responsibilities into ``resp`` and the mean log-likelihood; False if a covariance is not
-    positive definite."""
+def _log_densities(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray,
+                   log_p: np.ndarray, peak: np.ndarray) -> bool:
+    """``log_p[c, i] = log(w_c N(x_i | c)) - peak[i]``, ``peak[i]`` the maximum over ``c``;
+    False if a covariance is not positive definite."""
     d, n = xt.shape
     k = log_w.shape[0]
     chol = np.zeros((d, d))
@@ -221,7 +221,7 @@ def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarr
                     s -= chol[a, q] * chol[b, q]
                 if a == b:
                     if not s > 0.0:
-                        return 0.0, False
+                        return False
                     chol[a, a] = math.sqrt(s)
                 else:
                     chol[a, b] = s / chol[b, b]
@@ -249,7 +249,7 @@ def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarr
                 row[i] += ya[i] * ya[i]
         for i in range(n):
             row[i] = const - 0.5 * row[i]
-    peak = np.full(n, -np.inf)
+    peak[:] = -np.inf
     for c in range(k):
         row = log_p[c]
         for i in range(n):
@@ -257,7 +257,14 @@ def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarr
     for c in range(k):
         for i in range(n):
             log_p[c, i] -= peak[i]
-    _exp_floored(log_p, resp, bits)
+    return True
+
+
+@numba.njit(cache=True, fastmath=_FAST)
+def _normalise(resp: np.ndarray, peak: np.ndarray) -> float:
+    """Turn ``resp`` (densities relative to ``peak``) into responsibilities; returns the mean
+    log-likelihood per sample."""
+    k, n = resp.shape
     total = np.zeros(n)
     for c in range(k):
         for i in range(n):
@@ -269,7 +276,23 @@ def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarr
     for c in range(k):
         for i in range(n):
             resp[c, i] *= total[i]
-    return ll / n, True
+    return ll / n
+
+
+@numba.njit(cache=True)
+def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray,
+            resp: np.ndarray, bits: np.ndarray, log_p: np.ndarray,
+            peak: np.ndarray) -> tuple[float, bool]:
+    """Responsibilities into ``resp`` and the mean log-likelihood; False if a covariance is not
+    positive definite.
+
+    Not ``fastmath`` itself: numba compiles the callees of a fastmath function with its flags,
+    and reassociation would turn :func:`_exp_floored`'s rounding trick into garbage.
+    """
+    if not _log_densities(xt, log_w, means, covs, log_p, peak):
+        return 0.0, False
+    _exp_floored(log_p, resp, bits)
+    return _normalise(resp, peak), True
 
 
 @numba.njit(cache=True)
@@ -304,6 +327,7 @@ def em_fit(xc: np.ndarray, sizes: np.ndarray, labels: np.ndarray, max_iter: int,
     out_covs = np.empty((total_k, d, d))
     mean_ll = np.empty(sizes.shape[0])
     work = np.empty((k_max, n))
+    peak = np.empty(n)
     resp_all = np.empty((k_max, n))
     bits_all = resp_all.view(np.int64)
     start = 0
@@ -319,7 +343,7 @@ def em_fit(xc: np.ndarray, sizes: np.ndarray, labels: np.ndarray, max_iter: int,
         _m_step(xt, products, pairs, resp, reg_covar, log_w, means, covs)
         previous = -np.inf
         for iteration in range(max_iter + 1):
-            ll, ok = _e_step(xt, log_w, means, covs, resp, bits, log_p)
+            ll, ok = _e_step(xt, log_w, means, covs, resp, bits, log_p, peak)
             if not ok:
                 return out_log_w, out_means, out_covs, mean_ll, False
             if abs(ll - previous) < tol or iteration == max_iter:
@@ -355,3 +379,50 @@ def window_alp(units: np.ndarray, perfs: np.ndarray, m: int, fit_rate: int,
         if arg >= 0:
             alp[j] = abs(perfs[row] - perfs[arg])
     return alp
+
+
+@numba.njit(cache=True)
+def running_sum(values: np.ndarray, out: np.ndarray, start: int) -> float:
+    """``out[i] = out[i - 1] + values[i]`` from ``i = start`` on (``np.cumsum``'s sequential
+    order, so the sums are bitwise those of a full ``cumsum``); returns the last one."""
+    n = values.shape[0]
+    acc = out[start - 1] if start > 0 else 0.0
+    for i in range(start, n):
+        acc = acc + values[i] if i > 0 else values[0]
+        out[i] = acc
+    return out[n - 1]
+
+
+@numba.njit(cache=True)
+def search_right(sorted_values: np.ndarray, value: float) -> int:
+    """``np.searchsorted(sorted_values, value, side="right")``."""
+    return np.searchsorted(sorted_values, value, side="right")
+
+
+@numba.njit(cache=True)
+def subset_alps(members: np.ndarray, perfs: np.ndarray, window: int) -> np.ndarray:
+    """RIAC's ALP of each subset ``members[s]`` (a boolean mask over results in arrival
+    order): ``|mean(older half) - mean(newer half)|`` of its last ``window`` members, 0 for
+    subsets of at most 2 results. The older half's sum is the recent sum minus the newer one,
+    as in the matrix-product version this replaced."""
+    n_sets, n = members.shape
+    out = np.zeros(n_sets)
+    for s in range(n_sets):
+        count = 0
+        for i in range(n):
+            count += members[s, i]
+        if count <= 2:
+            continue
+        width = min(count, window)
+        half = width // 2
+        newer_sum, recent_sum = 0.0, 0.0
+        rank = count  # members counted from the newest: rank 1 is the newest
+        for i in range(n):
+            if members[s, i]:
+                if rank <= width:
+                    recent_sum += perfs[i]
+                    if rank <= half:
+                        newer_sum += perfs[i]
+                rank -= 1
+        out[s] = abs((recent_sum - newer_sum) / (width - half) - newer_sum / half)
+    return out
