@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from leacl.teachers import _kernels
 from leacl.teachers.base import Task, Teacher
 from leacl.teachers.space import TaskSpace
 
@@ -44,6 +45,10 @@ class _Region:
     perfs: list[float] = field(default_factory=list)
     alp: float = 0.0
     prefix: list[float] = field(default_factory=lambda: [0.0])
+    width: np.ndarray = field(init=False, repr=False)  # hi - lo, for uniform draws
+
+    def __post_init__(self) -> None:
+        self.width = self.hi - self.lo
 
     def add(self, unit: np.ndarray, performance: float) -> None:
         self.units.append(unit)
@@ -76,22 +81,12 @@ class _Region:
 
 
 def _alp_batch(members: np.ndarray, perfs: np.ndarray, window: int) -> np.ndarray:
-    """:meth:`_Region.update_alp` of many subsets at once.
+    """:meth:`_Region.update_alp` of many subsets at once (a numba loop).
 
     ``members`` is an (attempts, n) boolean mask over the region's results in arrival order.
     """
-    count = members.sum(axis=1)
-    width = np.minimum(count, window)
-    half = width // 2
-    # Position counted from the newest member (1 = newest); only read where members is True.
-    rank_from_end = count[:, None] - np.cumsum(members, axis=1) + members
-    newer = members & (rank_from_end <= half[:, None])
-    recent = members & (rank_from_end <= width[:, None])
-    newer_sum = newer @ perfs
-    older_sum = recent @ perfs - newer_sum
-    with np.errstate(invalid="ignore", divide="ignore"):
-        gap = np.abs(older_sum / (width - half) - newer_sum / half)
-    return np.where(count > 2, gap, 0.0)
+    return _kernels.subset_alps(np.ascontiguousarray(members, dtype=np.bool_),
+                                np.ascontiguousarray(perfs, dtype=float), int(window))
 
 
 class RIACTeacher(Teacher):
@@ -141,6 +136,7 @@ class RIACTeacher(Teacher):
         self._index_leaves()
 
     def _leaf_of(self, unit: np.ndarray) -> int:
+        unit = unit.tolist()  # Python floats: indexing and comparing them is ~5x cheaper
         node = 0
         split = self._splits[0]
         while split is not None:
@@ -150,16 +146,33 @@ class RIACTeacher(Teacher):
         return node
 
     def _index_leaves(self) -> None:
-        """Rebuild the leaf position table and the ALP array sampling draws from."""
-        self._position = {leaf: i for i, leaf in enumerate(self._leaf_ids)}
+        """Rebuild the leaf position table and the ALP array sampling draws from.
+
+        ``_position[node]`` is the node's index in ``_leaf_ids`` (-1 for split nodes);
+        ``_cumulative[:_valid]`` holds the running sums of ``_alps`` that are still current
+        (every ALP change lowers ``_valid`` to its position).
+        """
+        self._position = np.full(len(self._splits), -1, dtype=np.int64)
+        self._position[self._leaf_ids] = np.arange(len(self._leaf_ids))
         self._alps = np.array([self._regions[i].alp for i in self._leaf_ids])
+        self._cumulative = np.empty_like(self._alps)
+        self._valid = 0
+
+    def _set_alp(self, leaf: int, alp: float) -> None:
+        position = self._position[leaf]
+        self._alps[position] = alp
+        self._valid = min(self._valid, position)
 
     def _pick_leaf(self) -> int:
-        """A leaf chosen in proportion to its ALP (uniformly when no leaf shows progress)."""
-        cumulative = self._alps.cumsum()
-        total = float(cumulative[-1])
+        """A leaf chosen in proportion to its ALP (uniformly when no leaf shows progress).
+
+        The running sums are those of ``np.cumsum`` (sequential additions), recomputed only
+        from the first changed position, in a numba loop.
+        """
+        total = _kernels.running_sum(self._alps, self._cumulative, self._valid)
+        self._valid = len(self._alps)
         if total > 0.0:
-            index = int(cumulative.searchsorted(self._rng.random() * total, side="right"))
+            index = _kernels.search_right(self._cumulative, self._rng.random() * total)
             index = min(index, len(self._leaf_ids) - 1)
         else:
             index = int(self._rng.integers(len(self._leaf_ids)))
@@ -173,11 +186,12 @@ class RIACTeacher(Teacher):
         leaf = self._pick_leaf()
         region = self._regions[leaf]
         if mode < 0.1 and region.perfs:
-            worst = region.units[min(range(len(region.perfs)), key=region.perfs.__getitem__)]
+            perfs = region.perfs
+            worst = region.units[perfs.index(min(perfs))]  # the first lowest, as min(key=) gave
             point = worst + self.config["mutation_std"] * self._rng.standard_normal(d)
             point = np.minimum(np.maximum(point, region.lo), region.hi)
             return point, {"region": leaf, "mutated": True}
-        return region.lo + self._rng.random(d) * (region.hi - region.lo), {"region": leaf}
+        return region.lo + self._rng.random(d) * region.width, {"region": leaf}
 
     def _observe(self, task: Task, performance: float) -> None:
         leaf = self._leaf_of(task.unit)
@@ -186,7 +200,7 @@ class RIACTeacher(Teacher):
         if len(region.perfs) > self.config["max_region_size"]:
             self._split_or_discard(leaf)
         else:
-            self._alps[self._position[leaf]] = region.update_alp(self.config["max_region_size"])
+            self._set_alp(leaf, region.update_alp(self.config["max_region_size"]))
 
     def _split_or_discard(self, leaf: int) -> None:
         cfg = self.config
@@ -204,7 +218,7 @@ class RIACTeacher(Teacher):
                  & (cuts - region.lo[dims] >= ratio) & (region.hi[dims] - cuts >= ratio))
         if not valid.any():
             region.drop_oldest(int(cfg["max_region_size"] * cfg["discard_ratio"]))
-            self._alps[self._position[leaf]] = region.update_alp(cfg["max_region_size"])
+            self._set_alp(leaf, region.update_alp(cfg["max_region_size"]))
             return
         window = cfg["max_region_size"]
         alps = _alp_batch(np.concatenate([left, ~left]), perfs, window)
@@ -226,9 +240,17 @@ class RIACTeacher(Teacher):
         self._splits += [None, None]
         del self._regions[leaf]
         self._regions[left_id], self._regions[right_id] = children
-        position = self._position[leaf]
+        position = int(self._position[leaf])
         self._leaf_ids[position:position + 1] = [left_id, right_id]
-        self._index_leaves()
+        # Shift the positions after the split leaf instead of rebuilding the tables.
+        positions = self._position
+        positions[positions > position] += 1
+        positions[leaf] = -1
+        self._position = np.append(positions, [position, position + 1])
+        self._alps[position] = children[0].alp
+        self._alps = np.insert(self._alps, position + 1, children[1].alp)
+        self._cumulative = np.insert(self._cumulative, position + 1, 0.0)  # prefix kept
+        self._valid = min(self._valid, position)
 
     def _metrics(self) -> dict[str, float]:
         return {"riac/regions": float(len(self._leaf_ids)),
