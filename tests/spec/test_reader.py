@@ -110,7 +110,7 @@ def test_deep_nesting_is_bounded_and_fast():
     start = time.perf_counter()
     result = parse("(define (problem P) (:goal " + "(Not " * 50_000 + "(True)" + ")" * 50_002)
     assert "too-deep" in codes(result)
-    assert time.perf_counter() - start < 2.0
+    assert time.perf_counter() - start < 0.5
 
 
 def test_missing_file_is_a_diagnostic(tmp_path):

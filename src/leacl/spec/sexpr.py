@@ -71,8 +71,10 @@ class _Reader:
                 break
             ch = self.text[self.pos]
             if ch == "(":
-                if len(stack) >= self.max_depth and too_deep_at is None:
+                if len(stack) >= self.max_depth:
+                    # Stop here: the rest of a runaway nest only costs time to read.
                     too_deep_at = Span(self.line, self.col, self.line, self.col + 1)
+                    break
                 stack.append(([], self.line, self.col))
                 self._advance(1)
             elif ch == ")":
@@ -94,16 +96,6 @@ class _Reader:
             else:
                 atom = self._read_atom()
                 (stack[-1][0] if stack else forms).append(atom)
-        for items, line, col in reversed(stack):
-            self.diagnostics.append(
-                Diagnostic(
-                    "unbalanced-paren",
-                    f"'(' opened at {line}:{col} is never closed (input ends at "
-                    f"{self.line}:{self.col})",
-                    Span(line, col, line, col + 1),
-                    "add the missing ')' (the file may be truncated)",
-                )
-            )
         if too_deep_at is not None:
             self.diagnostics.append(
                 Diagnostic(
@@ -114,6 +106,16 @@ class _Reader:
                 )
             )
             return [], self.diagnostics
+        for items, line, col in reversed(stack):
+            self.diagnostics.append(
+                Diagnostic(
+                    "unbalanced-paren",
+                    f"'(' opened at {line}:{col} is never closed (input ends at "
+                    f"{self.line}:{self.col})",
+                    Span(line, col, line, col + 1),
+                    "add the missing ')' (the file may be truncated)",
+                )
+            )
         return forms, self.diagnostics
 
     def _advance(self, n: int) -> None:
