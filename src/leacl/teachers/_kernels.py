@@ -29,20 +29,25 @@ _SHIFTER_BITS = int(np.array([_SHIFTER]).view(np.int64)[0])
 
 
 @numba.njit(cache=True)
-def _pairwise_sq(x: np.ndarray) -> np.ndarray:
-    """``max(|x_i|^2 + |x_j|^2 - 2 x_i.x_j, 0)`` for all pairs of rows."""
+def _pairwise_sq(x: np.ndarray, xt: np.ndarray) -> np.ndarray:
+    """``max(|x_i|^2 + |x_j|^2 - 2 x_i.x_j, 0)`` for all pairs of rows (``xt`` is ``x.T``,
+    contiguous, so the inner loops run over points and vectorise)."""
     n, d = x.shape
     sq = np.zeros(n)
-    for i in range(n):
-        for a in range(d):
-            sq[i] += x[i, a] * x[i, a]
+    for a in range(d):
+        for i in range(n):
+            sq[i] += xt[a, i] * xt[a, i]
     out = np.empty((n, n))
+    dot = np.empty(n)
     for i in range(n):
+        dot[:] = 0.0
+        for a in range(d):
+            xia = x[i, a]
+            row = xt[a]
+            for j in range(n):
+                dot[j] += xia * row[j]
         for j in range(n):
-            dot = 0.0
-            for a in range(d):
-                dot += x[i, a] * x[j, a]
-            out[i, j] = max(sq[i] + sq[j] - 2.0 * dot, 0.0)
+            out[i, j] = max(sq[i] + sq[j] - 2.0 * dot[j], 0.0)
     return out
 
 
@@ -58,7 +63,8 @@ def kmeans_labels(x: np.ndarray, sizes: np.ndarray, first: np.ndarray, uniforms:
     n, d = x.shape
     n_models = sizes.shape[0]
     trials = uniforms.shape[2]
-    pairwise = _pairwise_sq(x)
+    xt = np.ascontiguousarray(x.T)
+    pairwise = _pairwise_sq(x, xt)
     labels_out = np.empty((n_models, n), dtype=np.int64)
     cumulative = np.empty(n)
     candidate = np.empty(n)
@@ -94,25 +100,30 @@ def kmeans_labels(x: np.ndarray, sizes: np.ndarray, first: np.ndarray, uniforms:
             centers[c] = x[seeds[c]]
         labels = np.full(n, -1, dtype=np.int64)
         new = np.empty(n, dtype=np.int64)
-        csq = np.empty(k)
+        best = np.empty(n)
+        dist = np.empty(n)
         for _ in range(max_iter):
+            # dist = |c|^2 - 2 c.x for each centre, points innermost; the first minimum wins.
             for c in range(k):
-                s = 0.0
+                csq = 0.0
                 for a in range(d):
-                    s += centers[c, a] * centers[c, a]
-                csq[c] = s
+                    csq += centers[c, a] * centers[c, a]
+                dist[:] = 0.0
+                for a in range(d):
+                    ca = centers[c, a]
+                    row = xt[a]
+                    for i in range(n):
+                        dist[i] += ca * row[i]
+                for i in range(n):
+                    value = csq - 2.0 * dist[i]
+                    if c == 0 or value < best[i]:
+                        best[i] = value
+                        new[i] = c
             changed = False
             for i in range(n):
-                best, arg = np.inf, 0
-                for c in range(k):
-                    dot = 0.0
-                    for a in range(d):
-                        dot += centers[c, a] * x[i, a]
-                    dist = csq[c] - 2.0 * dot
-                    if dist < best:
-                        best, arg = dist, c
-                new[i] = arg
-                changed |= arg != labels[i]
+                if new[i] != labels[i]:
+                    changed = True
+                    break
             if not changed:
                 break
             labels[:] = new
@@ -171,30 +182,47 @@ def _exp_floored(src: np.ndarray, out: np.ndarray, bits: np.ndarray) -> None:
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _m_step(xt: np.ndarray, products: np.ndarray, pairs: np.ndarray, resp: np.ndarray,
-            reg_covar: float, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray) -> None:
-    d, n = xt.shape
-    k = resp.shape[0]
+def _m_step(features: np.ndarray, pairs: np.ndarray, resp: np.ndarray, reg_covar: float,
+            log_w: np.ndarray, means: np.ndarray, covs: np.ndarray) -> None:
+    """Weights, means and ``E[x x^T] - mu mu^T + reg`` from responsibilities.
+
+    ``features`` holds, per point, the products ``x_a x_b`` of ``pairs`` then the coordinates;
+    four feature rows are summed per pass over the points (fewer loads of ``resp``).
+    """
+    n_feat, n = features.shape
     n_pairs = pairs.shape[0]
+    d = n_feat - n_pairs
+    k = resp.shape[0]
+    sums = np.empty(n_feat)
     for c in range(k):
         r = resp[c]
         nk = 0.0
         for i in range(n):
             nk += r[i]
         nk += _EPS10
+        p = 0
+        while p + 4 <= n_feat:
+            f0, f1, f2, f3 = features[p], features[p + 1], features[p + 2], features[p + 3]
+            s0 = s1 = s2 = s3 = 0.0
+            for i in range(n):
+                s0 += r[i] * f0[i]
+                s1 += r[i] * f1[i]
+                s2 += r[i] * f2[i]
+                s3 += r[i] * f3[i]
+            sums[p], sums[p + 1], sums[p + 2], sums[p + 3] = s0, s1, s2, s3
+            p += 4
+        while p < n_feat:
+            f0 = features[p]
+            s0 = 0.0
+            for i in range(n):
+                s0 += r[i] * f0[i]
+            sums[p] = s0
+            p += 1
         for a in range(d):
-            s = 0.0
-            row = xt[a]
-            for i in range(n):
-                s += r[i] * row[i]
-            means[c, a] = s / nk
-        for p in range(n_pairs):
-            s = 0.0
-            row = products[p]
-            for i in range(n):
-                s += r[i] * row[i]
-            a, b = pairs[p, 0], pairs[p, 1]
-            value = s / nk - means[c, a] * means[c, b]
+            means[c, a] = sums[n_pairs + a] / nk
+        for q in range(n_pairs):
+            a, b = pairs[q, 0], pairs[q, 1]
+            value = sums[q] / nk - means[c, a] * means[c, b]
             if a == b:
                 value += reg_covar
             covs[c, a, b] = value
@@ -203,17 +231,28 @@ def _m_step(xt: np.ndarray, products: np.ndarray, pairs: np.ndarray, resp: np.nd
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _log_densities(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray,
-                   log_p: np.ndarray, peak: np.ndarray) -> bool:
+def _log_densities(features: np.ndarray, pairs: np.ndarray, log_w: np.ndarray,
+                   means: np.ndarray, covs: np.ndarray, log_p: np.ndarray,
+                   peak: np.ndarray) -> bool:
     """``log_p[c, i] = log(w_c N(x_i | c)) - peak[i]``, ``peak[i]`` the maximum over ``c``;
-    False if a covariance is not positive definite."""
-    d, n = xt.shape
+    False if a covariance is not positive definite.
+
+    As the numpy version did: ``-x^T P x / 2 + (P mu).x + const`` with the precision
+    ``P = L^-T L^-1`` from the Cholesky factor ``L``, as one weighted sum of feature rows
+    (four rows per pass over the points); ``log det`` from ``L``'s diagonal.
+    """
+    n_feat, n = features.shape
+    n_pairs = pairs.shape[0]
+    d = n_feat - n_pairs
     k = log_w.shape[0]
     chol = np.zeros((d, d))
-    y = np.empty((d, n))
-    tmp = np.empty(n)
+    inv = np.zeros((d, d))
+    precision = np.empty((d, d))
+    weights = np.empty(n_feat)
     for c in range(k):
-        # Cholesky factor of this component's covariance.
+        # Cholesky factor of this component's covariance, with reciprocals of its diagonal
+        # (multiplications instead of divisions on the dependency chain).
+        det = 1.0
         for a in range(d):
             for b in range(a + 1):
                 s = covs[c, a, b]
@@ -222,33 +261,53 @@ def _log_densities(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: n
                 if a == b:
                     if not s > 0.0:
                         return False
-                    chol[a, a] = math.sqrt(s)
+                    root = math.sqrt(s)
+                    chol[a, a] = root
+                    inv[a, a] = 1.0 / root
+                    det *= root
                 else:
-                    chol[a, b] = s / chol[b, b]
-        half_log_det = 0.0
+                    chol[a, b] = s * inv[b, b]
+        for b in range(d):  # inv = L^-1, lower triangular, column by column
+            for a in range(b + 1, d):
+                s = 0.0
+                for q in range(b, a):
+                    s -= chol[a, q] * inv[q, b]
+                inv[a, b] = s * inv[a, a]
+        for a in range(d):  # P = L^-T L^-1
+            for b in range(a, d):
+                s = 0.0
+                for q in range(b, d):
+                    s += inv[q, a] * inv[q, b]
+                precision[a, b] = s
+                precision[b, a] = s
+        half_log_det = math.log(det)  # one log: the diagonal is >= sqrt(reg_covar)
+        mu_p_mu = 0.0
         for a in range(d):
-            half_log_det += math.log(chol[a, a])
-        const = log_w[c] - half_log_det - 0.5 * d * _LOG_2PI
+            p_mu = 0.0
+            for b in range(d):
+                p_mu += precision[a, b] * means[c, b]
+            weights[n_pairs + a] = p_mu
+            mu_p_mu += p_mu * means[c, a]
+        for q in range(n_pairs):
+            a, b = pairs[q, 0], pairs[q, 1]
+            weights[q] = -0.5 * precision[a, a] if a == b else -precision[a, b]
+        const = log_w[c] - half_log_det - 0.5 * (d * _LOG_2PI + mu_p_mu)
         row = log_p[c]
         for i in range(n):
-            row[i] = 0.0
-        for a in range(d):  # forward substitution, all points at once
-            mu = means[c, a]
-            xa = xt[a]
+            row[i] = const
+        p = 0
+        while p + 4 <= n_feat:
+            w0, w1, w2, w3 = weights[p], weights[p + 1], weights[p + 2], weights[p + 3]
+            f0, f1, f2, f3 = features[p], features[p + 1], features[p + 2], features[p + 3]
             for i in range(n):
-                tmp[i] = xa[i] - mu
-            for b in range(a):
-                lab = chol[a, b]
-                yb = y[b]
-                for i in range(n):
-                    tmp[i] -= lab * yb[i]
-            inv = 1.0 / chol[a, a]
-            ya = y[a]
+                row[i] += (w0 * f0[i] + w1 * f1[i]) + (w2 * f2[i] + w3 * f3[i])
+            p += 4
+        while p < n_feat:
+            w0 = weights[p]
+            f0 = features[p]
             for i in range(n):
-                ya[i] = tmp[i] * inv
-                row[i] += ya[i] * ya[i]
-        for i in range(n):
-            row[i] = const - 0.5 * row[i]
+                row[i] += w0 * f0[i]
+            p += 1
     peak[:] = -np.inf
     for c in range(k):
         row = log_p[c]
@@ -280,8 +339,8 @@ def _normalise(resp: np.ndarray, peak: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
-def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarray,
-            resp: np.ndarray, bits: np.ndarray, log_p: np.ndarray,
+def _e_step(features: np.ndarray, pairs: np.ndarray, log_w: np.ndarray, means: np.ndarray,
+            covs: np.ndarray, resp: np.ndarray, bits: np.ndarray, log_p: np.ndarray,
             peak: np.ndarray) -> tuple[float, bool]:
     """Responsibilities into ``resp`` and the mean log-likelihood; False if a covariance is not
     positive definite.
@@ -289,7 +348,7 @@ def _e_step(xt: np.ndarray, log_w: np.ndarray, means: np.ndarray, covs: np.ndarr
     Not ``fastmath`` itself: numba compiles the callees of a fastmath function with its flags,
     and reassociation would turn :func:`_exp_floored`'s rounding trick into garbage.
     """
-    if not _log_densities(xt, log_w, means, covs, log_p, peak):
+    if not _log_densities(features, pairs, log_w, means, covs, log_p, peak):
         return 0.0, False
     _exp_floored(log_p, resp, bits)
     return _normalise(resp, peak), True
@@ -306,17 +365,19 @@ def em_fit(xc: np.ndarray, sizes: np.ndarray, labels: np.ndarray, max_iter: int,
     E-step), or after ``max_iter`` M-steps.
     """
     n, d = xc.shape
-    xt = np.ascontiguousarray(xc.T)
     n_pairs = d * (d + 1) // 2
     pairs = np.empty((n_pairs, 2), dtype=np.int64)
-    products = np.empty((n_pairs, n))
+    features = np.empty((n_pairs + d, n))  # x_a x_b for each pair, then x_a
     p = 0
     for a in range(d):
         for b in range(a, d):
             pairs[p, 0], pairs[p, 1] = a, b
             for i in range(n):
-                products[p, i] = xc[i, a] * xc[i, b]
+                features[p, i] = xc[i, a] * xc[i, b]
             p += 1
+    for a in range(d):
+        for i in range(n):
+            features[n_pairs + a, i] = xc[i, a]
     total_k = 0
     k_max = 0
     for m in range(sizes.shape[0]):
@@ -340,16 +401,16 @@ def em_fit(xc: np.ndarray, sizes: np.ndarray, labels: np.ndarray, max_iter: int,
         log_w = out_log_w[start:start + k]
         means = out_means[start:start + k]
         covs = out_covs[start:start + k]
-        _m_step(xt, products, pairs, resp, reg_covar, log_w, means, covs)
+        _m_step(features, pairs, resp, reg_covar, log_w, means, covs)
         previous = -np.inf
         for iteration in range(max_iter + 1):
-            ll, ok = _e_step(xt, log_w, means, covs, resp, bits, log_p, peak)
+            ll, ok = _e_step(features, pairs, log_w, means, covs, resp, bits, log_p, peak)
             if not ok:
                 return out_log_w, out_means, out_covs, mean_ll, False
             if abs(ll - previous) < tol or iteration == max_iter:
                 break
             previous = ll
-            _m_step(xt, products, pairs, resp, reg_covar, log_w, means, covs)
+            _m_step(features, pairs, resp, reg_covar, log_w, means, covs)
         mean_ll[m] = ll
         start += k
     return out_log_w, out_means, out_covs, mean_ll, True
