@@ -45,7 +45,7 @@ class BenchConfig:
 class SceneResult:
     scene: str
     ours_env_sps: float
-    """``LiberoEnv.step`` (control + physics + observation + stock LIBERO goal check)."""
+    """``LiberoEnv.step`` (control + physics + observation + the task goal, compiled)."""
     ours_env_nogoal_sps: float
     """``LiberoEnv.step`` with a constant goal function: the cost once predicates are fast."""
     stock_sps: float
@@ -266,7 +266,7 @@ def format_markdown(result: BenchResult) -> str:
     """
     names = [r.scene for r in result.scenes]
     rows: list[tuple[str, Callable[[SceneResult], str]]] = [
-        ("ours: env steps/s (stock goal check)", lambda r: f"{r.ours_env_sps:.0f}"),
+        ("ours: env steps/s (task goal check)", lambda r: f"{r.ours_env_sps:.0f}"),
         ("ours: env steps/s (constant goal)", lambda r: f"{r.ours_env_nogoal_sps:.0f}"),
         ("stock ControlEnv steps/s", lambda r: f"{r.stock_sps:.0f}"),
         ("raw physics ceiling (mj_step x25, same trajectory)", lambda r: f"{r.ceiling_sps:.0f}"),

@@ -40,7 +40,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
     :param horizon: steps before ``truncated`` (LIBERO's default is 1000).
     :param goal_dim: width of the ``goal`` observation slot the trainer fills
         (:meth:`set_goal_encoding` or ``options["goal_encoding"]``); 0 means no slot.
-    :param goal_fn: success test ``goal_fn(scene) -> bool``; default :func:`stock_goal`.
+    :param goal_fn: success test ``goal_fn(scene) -> bool``; default: the task's LIBERO goal,
+        compiled (:mod:`leacl.sim.predicates`; same answers as :func:`stock_goal`, faster).
     :param observed_bodies: bodies whose pose relative to the end effector is observed; default
         the BDDL ``obj_of_interest`` (see :func:`~leacl.sim.observation.default_observed_bodies`).
     :param use_init_states: start episodes from LIBERO's shipped initial states (drawn with
@@ -72,7 +73,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self._render_size = render_size
         self._camera = camera
         self._renderer: Any = None
-        self.default_goal_fn: GoalFn = goal_fn or stock_goal
+        self._instances: Any = None  # InstanceApplier, built on first use
+        self.default_goal_fn: GoalFn = goal_fn or self._target_goal()
         self.goal_fn: GoalFn = self.default_goal_fn
         self._obs_layout = ObservationLayout(self.scene.index, observed_bodies, goal_dim)
         self.layout: dict[str, slice] = dict(self._obs_layout.slices)
@@ -85,7 +87,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
         )
         self._steps = 0
-        self._instances: Any = None  # InstanceApplier, built on first instance
 
     # ----------------------------------------------------------------------------- gym API
     def reset(
@@ -161,8 +162,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self._goal_encoding[:] = values
 
     def set_goal_fn(self, goal_fn: GoalFn | None) -> None:
-        """Replace the default success test (``None`` restores :func:`stock_goal`)."""
-        self.default_goal_fn = goal_fn or stock_goal
+        """Replace the default success test (``None`` restores the task's own goal)."""
+        self.default_goal_fn = goal_fn or self._target_goal()
         self.goal_fn = self.default_goal_fn
 
     def get_sim_state(self) -> np.ndarray:
@@ -174,11 +175,20 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         episode's success test (see :mod:`leacl.sim.instances`)."""
         if not isinstance(instance, Instance):
             raise TypeError(f"options['instance'] must be a leacl Instance, got {type(instance)}")
+        self.goal_fn = self._applier().apply(instance, self.np_random)
+
+    def _applier(self) -> Any:
         if self._instances is None:
             from leacl.sim.instances import InstanceApplier
 
             self._instances = InstanceApplier(self.scene)
-        self.goal_fn = self._instances.apply(instance, self.np_random)
+        return self._instances
+
+    def _target_goal(self) -> GoalFn:
+        """The task's LIBERO goal compiled to the fast predicates (tested to agree with LIBERO's
+        own evaluation); :func:`stock_goal` remains available as the slow reference."""
+        applier = self._applier()
+        return applier.goal_fn(applier.problem.goal)
 
     # --------------------------------------------------------------------------- internals
     def _observe(self) -> np.ndarray:
