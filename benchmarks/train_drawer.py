@@ -36,13 +36,15 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=2)
     parser.add_argument("--methods", default="leacl,sparse,no-acl")
     parser.add_argument("--runs", type=Path, default=Path("runs/bench_drawer"))
+    parser.add_argument("--plan", default=DRAWER, help="plan file (default: the built-in plan)")
+    parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
     args = parser.parse_args()
     rows = []
     for method in args.methods.split(","):
         run_dir = args.runs / f"{method}-s{args.seed}"
         if run_dir.exists():
             shutil.rmtree(run_dir)
-        config = TrainConfig(plan=DRAWER, out=str(run_dir), method=method, steps=args.steps,
+        config = TrainConfig(plan=args.plan, out=str(run_dir), method=method, steps=args.steps,
                              seed=args.seed, envs=args.envs)
         start = time.perf_counter()
         result = train(config, show_progress=sys.stderr.isatty())
@@ -67,6 +69,7 @@ def _row(r: dict) -> str:
 
 def _write(rows: list[dict], command: str, args: argparse.Namespace) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
+    stem = "drawer_proof" + (f"_{args.tag}" if args.tag else "")
     header = ("| method | chained success (95% CI) | subtasks reached | env steps | wall (min) | "
               "seed | stage endings (env steps in stage) |\n|---|---|---|---|---|---|---|")
     table = "\n".join([header, *(_row(r) for r in rows)])
@@ -75,13 +78,14 @@ def _write(rows: list[dict], command: str, args: argparse.Namespace) -> None:
             f"Machine: {platform.machine()}, {platform.python_version()}, "
             f"{args.envs} env processes; {args.episodes} chained evaluation episodes per method "
             "(LIBERO's 50 init states, then seeded arm-noise starts).\n\n"
-            f"{table}\n\n![learning curves](drawer_learning_curves.png)\n")
-    (RESULTS / "drawer_proof.md").write_text(text, encoding="utf-8")
-    (RESULTS / "drawer_proof.json").write_text(json.dumps(rows, indent=2), encoding="utf-8")
-    _plot(rows, RESULTS / "drawer_learning_curves.png")
+            f"Plan: `{args.plan}`.\n\n"
+            f"{table}\n\n![learning curves]({stem}_learning_curves.png)\n")
+    (RESULTS / f"{stem}.md").write_text(text, encoding="utf-8")
+    (RESULTS / f"{stem}.json").write_text(json.dumps(rows, indent=2), encoding="utf-8")
+    _plot(rows, RESULTS / f"{stem}_learning_curves.png")
     leacl_row = next((r for r in rows if r["method"] == "leacl"), None)
     if leacl_row is not None:
-        _copy_run(Path(leacl_row["run_dir"]), RESULTS / "drawer_proof_run")
+        _copy_run(Path(leacl_row["run_dir"]), RESULTS / f"{stem}_run")
     print(text)
 
 
