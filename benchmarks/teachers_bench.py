@@ -5,9 +5,12 @@ amortised cost includes that work. Feedback comes from a band student (success l
 slowly rising level, unlikely above), so the model-based teachers do their real work. Times are
 process CPU time (other jobs on a shared machine do not count), best of ``--repeat`` runs. A
 second table times one GMM refit against what TeachMyAgent does (one sklearn
-``GaussianMixture`` per k), and a third shows cheaper GMM settings.
+``GaussianMixture`` per k), and a third shows cheaper GMM settings. Each teacher first runs a
+short untimed warm-up: the GMM and RIAC teachers' numba kernels load from numba's on-disk cache
+on first use (about 0.5 s once per process, more when the cache has to be built), which is not
+a per-update cost.
 
-    python3 benchmarks/teachers_bench.py --updates 100000 --repeat 3
+    PYTHONPATH=src python3 benchmarks/teachers_bench.py --updates 100000 --repeat 3
 """
 
 from __future__ import annotations
@@ -121,6 +124,8 @@ def main() -> None:
     print(f"python {platform.python_version()}, numpy {np.__version__}, "
           f"{platform.processor() or platform.machine()}, {args.updates} updates, "
           f"best of {args.repeat}, seed {args.seed}\n")
+    for name in available():  # untimed warm-up: loads the compiled kernels
+        bench(name, 1000, args.seed + 1)
     print("| teacher | CPU us per sample+update (amortised) |")
     print("|---|---:|")
     for name in available():
