@@ -95,7 +95,7 @@ def refit_window(seed: int) -> np.ndarray:
 
 
 def refit_times(seed: int, repeat: int) -> tuple[float, float]:
-    """Milliseconds for one refit over k = 2..10: leacl's batched EM, then sklearn per k."""
+    """Milliseconds for one refit over k = 2..10: leacl's EM kernels, then sklearn per k."""
     from sklearn.mixture import GaussianMixture
     from threadpoolctl import threadpool_limits
 
@@ -135,7 +135,7 @@ def main() -> None:
     ours, theirs = refit_times(args.seed, args.repeat)
     print("\n| one refit, k = 2..10, 150 points | CPU ms |")
     print("|---|---:|")
-    print(f"| leacl batched EM | {ours:.1f} |")
+    print(f"| leacl EM (numba kernels) | {ours:.1f} |")
     print(f"| sklearn GaussianMixture per k (TeachMyAgent) | {theirs:.1f} |")
 
     print("\n| GMM teacher, cheaper settings | CPU us per sample+update (amortised) |")
