@@ -58,7 +58,7 @@ def test_instantiate_fills_slots(drawer_data):
     assert inst.goal == Atom("Open", (Name("wooden_cabinet_1_bottom_region"), Number(0.3)))
     assert inst.start == "previous" and inst.label == "open_drawer"
     target = instantiate(plan.subtasks[0])  # default: the target rung
-    assert dict(target.params) == {"d": 0.0, "r": 1.0}
+    assert dict(target.params) == {"d": 0.02, "r": 1.0}
     problem = plan.problem.with_goal(target.goal).with_init(target.init)
     assert validate(problem) == []
 

@@ -61,7 +61,7 @@ def test_teacher_learns_from_reports_and_no_acl_uses_targets(plan):
     assert cur.teachers[0].frontier > 0  # all successes push the ladder frontier out
     fixed = make(plan, method="no-acl")
     spec = fixed.next_episode()
-    assert spec.task_id is None and spec.params == {"d": 0.0, "r": 1.0}
+    assert spec.task_id is None and spec.params == {"d": 0.02, "r": 1.0}
 
 
 def test_only_target_successes_become_start_states(plan):
@@ -85,7 +85,7 @@ def test_later_stage_starts_from_earlier_successes_and_replays(plan):
     replays = [s for s in specs if s.stage == 0]
     assert stage1 and all(s.sim_state is not None and s.sim_state[0] == 0.0 for s in stage1)
     assert 0.35 < len(replays) / len(specs) < 0.65
-    assert all(s.task_id is None and s.params == {"d": 0.0, "r": 1.0} for s in replays)
+    assert all(s.task_id is None and s.params == {"d": 0.02, "r": 1.0} for s in replays)
 
 
 def test_state_round_trip_continues_identically(plan):

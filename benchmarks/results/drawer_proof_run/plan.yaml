@@ -36,9 +36,7 @@ subtasks:
     r: 0.5
   - d: 0.05
     r: 0.7
-  - d: 0.03
-    r: 1.0
-  - d: 0.0
+  - d: 0.02
     r: 1.0
 - name: open_drawer
   text: pull the bottom drawer open
@@ -55,12 +53,8 @@ subtasks:
     doc: fraction of LIBERO's open threshold
   ladder:
   - f: 0.1
-  - f: 0.2
   - f: 0.3
-  - f: 0.4
   - f: 0.5
-  - f: 0.6
   - f: 0.7
-  - f: 0.8
-  - f: 0.9
+  - f: 0.85
   - f: 1.0

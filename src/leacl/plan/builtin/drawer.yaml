@@ -1,48 +1,66 @@
 # Team-written plan for LEACL benchmark task 1: "open the bottom drawer of the cabinet".
-# Two subtasks as in the paper (reach the handle, open the drawer). Parameter sweeps follow the
-# LIBERO+ authors' stages (reach tolerance 0.30 -> 0, opening fraction 0.1 -> 1.0), plus
-# initial-state parameters that start the gripper near the handle early in the curriculum.
+# Two subtasks as in the paper (reach the handle, open the drawer). Goal sweeps follow the
+# LIBERO+ authors' stages (reach tolerance 0.30 m down, opening fraction 0.1 -> 1.0), plus an
+# initial-state parameter that starts the gripper near the handle early in the curriculum.
+# Revision 2 (benchmarks/results/drawer_proof.md): the reach target is 0.02 m rather than 0
+# (inside the handle box or within 1 cm), which held the chained policy on subtask 1 in most
+# episodes of the first proof run, and six opening rungs instead of ten.
 version: 1
 author: team
 target:
   bddl: libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl
   language: open the bottom drawer of the cabinet
 subtasks:
-  - name: reach_handle
-    text: move the gripper to the handle of the bottom drawer
-    goal: (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?d)
-    init:
-      # Start within ?r of the handle; at r = 1 m this holds at LIBERO's own start (no change).
-      - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
-    start: reset
-    horizon: 100
-    params:
-      - {name: d, low: 0.0, high: 0.3, easy: high, sets: goal, doc: reach tolerance (m)}
-      - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}
-    ladder:
-      - {d: 0.30, r: 0.10}
-      - {d: 0.20, r: 0.20}
-      - {d: 0.15, r: 0.30}
-      - {d: 0.10, r: 0.50}
-      - {d: 0.05, r: 0.70}
-      - {d: 0.03, r: 1.00}
-      - {d: 0.00, r: 1.00}
-  - name: open_drawer
-    text: pull the bottom drawer open
-    goal: (Open wooden_cabinet_1_bottom_region ?f)
-    init: []
-    start: previous
-    horizon: 150
-    params:
-      - {name: f, low: 0.1, high: 1.0, easy: low, sets: goal, doc: fraction of LIBERO's open threshold}
-    ladder:
-      - {f: 0.1}
-      - {f: 0.2}
-      - {f: 0.3}
-      - {f: 0.4}
-      - {f: 0.5}
-      - {f: 0.6}
-      - {f: 0.7}
-      - {f: 0.8}
-      - {f: 0.9}
-      - {f: 1.0}
+- name: reach_handle
+  text: move the gripper to the handle of the bottom drawer
+  goal: (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?d)
+  init:
+  - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
+  start: reset
+  horizon: 100
+  params:
+  - name: d
+    low: 0.0
+    high: 0.3
+    easy: high
+    sets: goal
+    doc: reach tolerance (m)
+  - name: r
+    low: 0.05
+    high: 1.0
+    easy: low
+    sets: init
+    doc: start distance from the handle (m)
+  ladder:
+  - d: 0.3
+    r: 0.1
+  - d: 0.2
+    r: 0.2
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
+    r: 0.5
+  - d: 0.05
+    r: 0.7
+  - d: 0.02
+    r: 1.0
+- name: open_drawer
+  text: pull the bottom drawer open
+  goal: (Open wooden_cabinet_1_bottom_region ?f)
+  init: []
+  start: previous
+  horizon: 150
+  params:
+  - name: f
+    low: 0.1
+    high: 1.0
+    easy: low
+    sets: goal
+    doc: fraction of LIBERO's open threshold
+  ladder:
+  - f: 0.1
+  - f: 0.3
+  - f: 0.5
+  - f: 0.7
+  - f: 0.85
+  - f: 1.0
