@@ -105,6 +105,7 @@ class Curriculum:
         success = bool(info.get("is_success", False))
         rec = self.records[k]
         rec.episodes += 1
+        rec.steps += int(info.get("episode_steps", 0))
         rec.successes += success
         rec.recent.append(float(success))
         if success and info.get("at_target") and "end_state" in info:

@@ -35,7 +35,6 @@ class CurriculumVecEnv(VecEnvWrapper):
         for i in np.flatnonzero(dones):
             info = infos[i]
             self.curriculum.report(info, float(self._returns[i]))
-            self.curriculum.records[int(info["stage"])].steps += int(info.get("episode_steps", 0))
             self.episode_lengths.append(int(info.get("episode_steps", 0)))
             info.pop("end_state", None)  # large and only the curriculum needs it
             self._returns[i] = 0.0
