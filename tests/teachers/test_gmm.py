@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from sklearn.mixture import GaussianMixture
 
-from leacl.teachers import _gmm, _kernels
+from leacl.teachers import _em, _gmm, _kernels
 
 from . import gmm_reference
 
@@ -147,9 +147,11 @@ def test_vectorised_exp_is_within_one_ulp_of_libm() -> None:
                                                                       np.log(2) / 2]])
     v = v.reshape(2, -1)
     out = np.empty_like(v)
-    _kernels._exp_floored(v.copy(), out, out.view(np.int64))
+    totals = np.empty(v.shape[1])
+    _em._exp_floored(v.copy(), np.zeros(v.shape[1]), out, out.view(np.int64), totals)
     expected = np.exp(np.maximum(v, -600.0))
     assert np.max(np.abs(out - expected) / np.spacing(expected)) <= 1.0
+    np.testing.assert_allclose(totals, out.sum(axis=0), rtol=1e-15)
 
 
 def test_alp_kernel_matches_the_numpy_reference() -> None:

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
-from leacl.teachers import _kernels
+from leacl.teachers import _em, _kernels
 from leacl.teachers.base import Teacher
 
 _LOG_2PI = math.log(2.0 * math.pi)
@@ -128,8 +128,8 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     center = x.mean(axis=0)  # centred data keep E[xx^T] - mu mu^T accurate for large returns
     xc = np.ascontiguousarray(x - center, dtype=float)
     labels = np.ascontiguousarray(_kmeans_labels(xc, sizes, rng, kmeans_iter), dtype=np.int64)
-    log_w, means, covs, mean_ll, ok = _kernels.em_fit(xc, sizes, labels, int(max_iter),
-                                                      float(tol), float(reg_covar))
+    log_w, means, covs, mean_ll, ok = _em.em_fit(_kernels.dims_token(dim), xc, sizes, labels,
+                                                 int(max_iter), float(tol), float(reg_covar))
     if not ok:
         raise np.linalg.LinAlgError("a mixture covariance is not positive definite")
     n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
@@ -145,8 +145,9 @@ class MixtureSampler:
 
     Component choice is proportional to ``scores`` (uniform when they are all zero, as in
     TeachMyAgent's ``proportional_choice``); the Cholesky factors of the task-dimension
-    marginals are computed once per fit, so a draw is a few small numpy calls instead of
-    ``multivariate_normal``'s per-call decomposition.
+    marginals are computed once per fit, so a draw is a normal vector and one compiled
+    ``clip(L z + mu, 0, 1)`` (:func:`_kernels.clipped_affine`, a third of the four numpy calls
+    it replaced) instead of ``multivariate_normal``'s per-call decomposition.
     """
 
     def __init__(self, mixture: Mixture, scores: np.ndarray, task_dims: int) -> None:
@@ -168,10 +169,7 @@ class MixtureSampler:
         """A point clipped to [0, 1]^d and the index of the component it came from."""
         component = min(bisect_right(self._cumulative, rng.random() * self._total), self._last)
         z = rng.standard_normal(self._task_dims)
-        point = self._chol[component].dot(z)  # the same dgemv as `@`, a quarter of its overhead
-        point += self._means[component]
-        np.maximum(point, 0.0, out=point)
-        return np.minimum(point, 1.0, out=point), component
+        return _kernels.clipped_affine(self._chol[component], self._means[component], z), component
 
 
 def check_gmm_hyperparameters(name: str, fit_rate: int, random_task_ratio: float,
