@@ -125,18 +125,24 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     sizes = np.array(ks, dtype=np.int64)
     if sizes.max() > n:
         raise ValueError(f"cannot fit k={sizes.max()} components to {n} points")
-    center = x.mean(axis=0)  # centred data keep E[xx^T] - mu mu^T accurate for large returns
+    # Centred data keep E[xx^T] - mu mu^T accurate for large returns. (x.sum / n is x.mean
+    # without its Python-level wrapper, which cost ~7 us of a ~1 ms refit.)
+    center = x.sum(axis=0) / n
     xc = np.ascontiguousarray(x - center, dtype=float)
     labels = np.ascontiguousarray(_kmeans_labels(xc, sizes, rng, kmeans_iter), dtype=np.int64)
     log_w, means, covs, mean_ll, ok = _em.em_fit(_kernels.dims_token(dim), xc, sizes, labels,
                                                  int(max_iter), float(tol), float(reg_covar))
     if not ok:
         raise np.linalg.LinAlgError("a mixture covariance is not positive definite")
-    n_params = (sizes - 1) + sizes * dim + sizes * dim * (dim + 1) // 2
-    aic = -2.0 * n * mean_ll + 2.0 * n_params
-    best = int(np.argmin(aic))
-    start = int(sizes[:best].sum())
-    part = slice(start, start + int(sizes[best]))
+    # Lowest AIC, the first on ties; Python scalars, as numpy calls on 9-element arrays cost
+    # more than the arithmetic.
+    best_aic, part, start = math.inf, slice(0, 0), 0
+    for k, ll in zip(sizes.tolist(), mean_ll.tolist()):
+        n_params = (k - 1) + k * dim + k * dim * (dim + 1) // 2
+        aic = -2.0 * n * ll + 2.0 * n_params
+        if aic < best_aic or part.stop == 0:
+            best_aic, part = aic, slice(start, start + k)
+        start += k
     return Mixture(np.exp(log_w[part]), means[part] + center, covs[part].copy())
 
 

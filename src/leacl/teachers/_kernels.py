@@ -25,24 +25,48 @@ def dims_token(d: int) -> tuple[int, ...]:
 @numba.njit(cache=True)
 def _pairwise_sq(x: np.ndarray, xt: np.ndarray) -> np.ndarray:
     """``max(|x_i|^2 + |x_j|^2 - 2 x_i.x_j, 0)`` for all pairs of rows (``xt`` is ``x.T``,
-    contiguous, so the inner loops run over points and vectorise)."""
+    contiguous); the dot products are one matrix product, as in the numpy reference."""
     n, d = x.shape
     sq = np.zeros(n)
     for a in range(d):
         for i in range(n):
             sq[i] += xt[a, i] * xt[a, i]
-    out = np.empty((n, n))
-    dot = np.empty(n)
+    out = np.dot(x, xt)
     for i in range(n):
-        dot[:] = 0.0
-        for a in range(d):
-            xia = x[i, a]
-            row = xt[a]
-            for j in range(n):
-                dot[j] += xia * row[j]
         for j in range(n):
-            out[i, j] = max(sq[i] + sq[j] - 2.0 * dot[j], 0.0)
+            out[i, j] = max(sq[i] + sq[j] - 2.0 * out[i, j], 0.0)
     return out
+
+
+@numba.njit(cache=True)
+def _sum8(values: np.ndarray, n: int) -> float:
+    """``values[:n].sum()`` by eight interleaved partial sums, the scheme numpy's pairwise
+    summation uses within a block (identical to numpy for n <= 128): eight independent add
+    chains run ~4x faster than one sequential chain."""
+    if n < 8:
+        total = 0.0
+        for i in range(n):
+            total += values[i]
+        return total
+    r0, r1, r2, r3 = values[0], values[1], values[2], values[3]
+    r4, r5, r6, r7 = values[4], values[5], values[6], values[7]
+    i = 8
+    end = n - n % 8
+    while i < end:
+        r0 += values[i]
+        r1 += values[i + 1]
+        r2 += values[i + 2]
+        r3 += values[i + 3]
+        r4 += values[i + 4]
+        r5 += values[i + 5]
+        r6 += values[i + 6]
+        r7 += values[i + 7]
+        i += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        total += values[i]
+        i += 1
+    return total
 
 
 @numba.njit(cache=True)
@@ -78,11 +102,10 @@ def kmeans_labels(x: np.ndarray, sizes: np.ndarray, first: np.ndarray, uniforms:
             for t in range(trials):
                 target = uniforms[j - 1, m, t] * total
                 pick = min(np.searchsorted(cumulative, target, side="left"), n - 1)
-                potential = 0.0
                 row = pairwise[pick]
                 for i in range(n):
                     candidate[i] = min(d2[i], row[i])
-                    potential += candidate[i]
+                potential = _sum8(candidate, n)
                 if potential < best_potential:
                     best_potential = potential
                     best_pick = pick
