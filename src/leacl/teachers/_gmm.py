@@ -2,14 +2,13 @@
 
 The GMM teachers refit mixtures with k = 2..10 components every ``fit_rate`` episodes;
 TeachMyAgent creates one ``sklearn.mixture.GaussianMixture`` per k, about 50 ms of CPU per
-refit, i.e. over 300 us per episode at ``fit_rate=150``. Here the k-means initialisation and EM
-of every candidate run in numba kernels (``_kernels.py``), about 1-3 ms per refit (see
-``benchmarks/results/teachers.md``); an earlier version batched all candidates into numpy
-matrix products and spent most of its time in numpy call overhead. The algorithm is sklearn's
-full-covariance EM: k-means initialisation, ``reg_covar`` added to each covariance,
-convergence when the mean log-likelihood per sample changes by less than ``tol``. Given the
-same starting labels it reproduces sklearn's fits (``tests/teachers/test_gmm.py``). All
-randomness comes from the teacher's generator, so fits are deterministic.
+refit, i.e. over 300 us per episode at ``fit_rate=150``. Here the k-means initialisation
+(``_kernels.py``) and the EM of every candidate (``_em.py``) run in numba, 0.4-0.9 ms per refit
+(``benchmarks/results/teachers.md``). The algorithm is sklearn's full-covariance EM: k-means
+initialisation, ``reg_covar`` added to each covariance, convergence when the mean
+log-likelihood per sample changes by less than ``tol``. Given the same starting labels it
+reproduces sklearn's fits (``tests/teachers/test_gmm.py``). All randomness comes from the
+teacher's generator, so fits are deterministic.
 """
 
 from __future__ import annotations
@@ -114,8 +113,8 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     Mirrors sklearn's ``GaussianMixture(covariance_type="full")`` defaults: k-means
     initialisation (at most ``kmeans_iter`` Lloyd steps), ``reg_covar`` added to each covariance,
     stop when the mean log-likelihood per sample changes by less than ``tol`` or after
-    ``max_iter`` steps. The EM loop is :func:`leacl.teachers._kernels.em_fit`, one model
-    after the other, each stopping at its own convergence. Fits start from
+    ``max_iter`` steps. The EM loop is :func:`leacl.teachers._em.em_fit`, all models in one
+    packed block, each stopping at its own convergence. Fits start from
     scratch every time, as in TeachMyAgent: warm-starting from the previous fit was tried and
     made Covar-GMM cling to regions whose progress had stopped.
 
