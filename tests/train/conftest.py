@@ -41,3 +41,12 @@ def easy_plan(tmp_path) -> Path:
 def hard_plan(tmp_path) -> Path:
     """A subtask an untrained policy essentially never solves (touch the handle)."""
     return write_plan(tmp_path / "hard.yaml", goal_ladder=[0.02, 0.0], horizon=32)
+
+
+def add_second_subtask(plan: Path, target_goal: str) -> Path:
+    """The plan with its subtask repeated as a second one, and another target goal."""
+    data = yaml.safe_load(plan.read_text())
+    data["subtasks"].append(dict(data["subtasks"][0], name="near_handle_again"))
+    data["target"]["goal"] = target_goal
+    plan.write_text(yaml.safe_dump(data, sort_keys=False))
+    return plan

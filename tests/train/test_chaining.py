@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from leacl.train.evaluate import chained_episode, wilson_interval
+from leacl.train.chain import chained_episode
+from leacl.train.evaluate import wilson_interval
 
 
 class CountingEnv:

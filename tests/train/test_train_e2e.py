@@ -17,6 +17,8 @@ from leacl.train.config import TrainConfig
 from leacl.train.evaluate import evaluate_run
 from leacl.train.trainer import train
 
+from .conftest import add_second_subtask
+
 pytestmark = pytest.mark.sim
 
 
@@ -42,6 +44,33 @@ def test_trivial_subtask_is_mastered_and_chained_evaluation_succeeds(easy_plan, 
     ev = evaluate_run(run, 3, seed=1)
     assert ev.success_rate == 1.0 and ev.stage_reach_rate == [1.0]
     assert json.loads((run / "eval_seed1_n3.json").read_text())["successes"] == 3
+
+
+EASY_TARGET = "(Reach robot0_gripper wooden_cabinet_1_bottom_handle 0.8)"
+UNREACHABLE_TARGET = "(Reach robot0_gripper wooden_cabinet_1_bottom_handle 0.0)"
+
+
+def test_two_mastered_stages_stop_early_when_the_chain_works(easy_plan, tmp_path):
+    plan = add_second_subtask(easy_plan, EASY_TARGET)
+    result = train(small_config(plan, tmp_path / "run", eval_every=256), show_progress=False)
+    assert [s["reason"] for s in result.stages] == ["mastered", "mastered"]
+    assert result.steps < 2048
+    history = json.loads((tmp_path / "run" / "history.json").read_text())
+    assert [h["eval/chained_success"] for h in history if "eval/chained_success" in h] == [1.0]
+
+
+def test_training_goes_on_while_the_chain_fails_though_every_stage_passes(easy_plan, tmp_path):
+    """Both stages hold from the start, but the target goal (touching the handle) never does:
+    the chained check fails, so the last stage trains to the budget instead of stopping."""
+    plan = add_second_subtask(easy_plan, UNREACHABLE_TARGET)
+    result = train(small_config(plan, tmp_path / "run", steps=1024, eval_every=256),
+                   show_progress=False)
+    assert result.stages[0]["reason"] == "mastered"
+    assert result.stages[1]["reason"] == "budget"
+    assert result.steps >= 1024
+    history = json.loads((tmp_path / "run" / "history.json").read_text())
+    checks = [h["eval/chained_success"] for h in history if "eval/chained_success" in h]
+    assert len(checks) >= 2 and set(checks) == {0.0}
 
 
 def test_refuses_to_overwrite_a_run(easy_plan, tmp_path):

@@ -2,8 +2,12 @@
 
 One `model.learn` covers the whole budget; `CurriculumCallback` moves from stage to stage when
 a stage is done (its teacher is at the target and held-out success at the target parameters
-reaches the threshold) or its share of the budget is spent, and stops training when the last
-stage is done. Run directory layout: see README ("The run directory").
+reaches the threshold) or its share of the budget is spent. Training stops early only when the
+last stage is done *and* the chained task works: held-out chained episodes (all subtasks in
+turn, as the final evaluation runs them) must reach the threshold too. Without that check a
+second seed stopped at 265k of 500k steps with each stage's 20-episode check passed and 53 %
+chained success: the opening stage had passed one lucky check while the reach skill, trained
+only by replays since, had faded. Run directory layout: see README ("The run directory").
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan, builtin_plan_for, dump_plan, load_plan
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint, save_checkpoint
+from leacl.train.chain import ChainedEvaluator
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EpisodeEnv
@@ -94,8 +99,8 @@ class CurriculumCallback(BaseCallback):
     """Stage switching, TensorBoard scalars, checkpoints and the progress bar."""
 
     def __init__(self, config: TrainConfig, run_dir: Path, curriculum: Curriculum,
-                 cvenv: CurriculumVecEnv, eval_env_factory: Any, progress: Progress | None,
-                 stage_start: int, history: list[dict[str, Any]]):
+                 cvenv: CurriculumVecEnv, eval_env_factory: Any, chain_factory: Any,
+                 progress: Progress | None, stage_start: int, history: list[dict[str, Any]]):
         super().__init__()
         self.config = config
         self.run_dir = run_dir
@@ -103,6 +108,8 @@ class CurriculumCallback(BaseCallback):
         self.cvenv = cvenv
         self._eval_env_factory = eval_env_factory
         self._eval_env: EpisodeEnv | None = None
+        self._chain_factory = chain_factory
+        self._chain: ChainedEvaluator | None = None
         self.progress = progress
         self._task = progress.add_task("training", total=config.steps) if progress else None
         self.stage_start = stage_start
@@ -151,11 +158,32 @@ class CurriculumCallback(BaseCallback):
             rate = stage_success(self.model, self._eval(), cur, k, cfg.eval_episodes,
                                  cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
-            if rate >= cfg.success_threshold:
+            if rate >= cfg.success_threshold and self._chain_works(stages_left):
                 self._advance("mastered", rate)
                 return
         if in_stage >= budget and stages_left > 1:
             self._advance("budget", None)
+
+    def _chain_works(self, stages_left: int) -> bool:
+        """Before the last of several stages ends training: held-out chained success (noisy
+        starts, never the final evaluation's exact ones) must reach the threshold as well;
+        otherwise the last stage keeps training, replays included, to its budget or a later
+        check."""
+        if stages_left > 1 or len(self.curriculum.stages) == 1:
+            return True
+        if self._chain is None:
+            self._chain = self._chain_factory()
+        model = self.model
+
+        def policy(observation: np.ndarray) -> np.ndarray:
+            return model.predict(observation, deterministic=True)[0]
+
+        rate = self._chain.success_rate(policy, self.config.eval_episodes,
+                                        self.config.seed + 20_000 + self.num_timesteps,
+                                        exact_starts=False)
+        self.logger.record("eval/chained_success", rate)
+        self.history[-1]["eval/chained_success"] = rate
+        return rate >= self.config.success_threshold
 
     def _advance(self, reason: str, rate: float | None) -> None:
         self.curriculum.advance(reason, rate)
@@ -188,6 +216,8 @@ class CurriculumCallback(BaseCallback):
     def _on_training_end(self) -> None:
         if self._eval_env is not None:
             self._eval_env.close()
+        if self._chain is not None:
+            self._chain.close()
 
 
 def train(config: TrainConfig, *, resume: bool = False, console: Console | None = None,
@@ -242,6 +272,7 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
     progress = Progress(*columns, console=console, disable=not show_progress)
     callback = CurriculumCallback(config, run_dir, curriculum, cvenv,
                                   partial(make_episode_env, bddl, horizon, goal_dim),
+                                  partial(ChainedEvaluator, plan, stages, curriculum.encoder),
                                   progress, stage_start, history)
     try:
         with progress:

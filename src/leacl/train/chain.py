@@ -1,0 +1,114 @@
+"""Chained episodes of a plan's target task: the policy runs subtask after subtask.
+
+The policy is conditioned on subtask 1 at its target parameters; the step subtask k's goal
+holds it switches to k+1; an episode succeeds when the target's LIBERO goal holds within the
+total horizon (the plan's summed subtask horizons). Used by the final evaluation
+(`evaluate.py`) and by the trainer's check that the chain works before it stops early.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from leacl.plan import Plan, instantiate
+from leacl.train.stages import GoalEncoder, Stage
+
+ARM_NOISE = 0.02
+"""Half-width (rad) of the uniform noise on the arm joints for starts beyond LIBERO's file."""
+
+
+@dataclass
+class ChainedEpisode:
+    success: bool
+    steps: int
+    reached: int  # subtasks whose goal was reached, in order
+    switch_steps: list[int]  # env step after which each reached subtask's goal held
+    frames: list[np.ndarray]
+
+
+def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray,
+                    goals: list[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
+                    *, record: bool = False) -> ChainedEpisode:
+    """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
+
+    `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
+    `goals[k]` tests subtask k's goal on `env.scene.data`; `codes[k]` is its goal encoding.
+    Several subtasks may complete on the same step (each goal is checked in turn).
+    """
+    k, frames, switches, t = 0, [], [], 0
+    for t in range(1, horizon + 1):
+        obs, _, terminated, truncated, _ = env.step(policy(obs))
+        if record:
+            frames.append(env.render())
+        while k < len(goals) and goals[k](env.scene.data):
+            switches.append(t)
+            k += 1
+            if k < len(goals):
+                env.set_goal_encoding(codes[k])
+                obs[env.layout["goal"]] = codes[k]
+        if terminated or truncated:
+            return ChainedEpisode(bool(terminated), t, k, switches, frames)
+    return ChainedEpisode(False, t, k, switches, frames)
+
+
+
+
+class ChainedEvaluator:
+    """One environment set up for a plan's chained episodes: the target's goal as its success
+    test, every stage's compiled goal and target encoding, LIBERO's initial states.
+
+    Episode ``e`` starts from init state ``e % N`` (N states in the task's file), exactly for
+    ``e < N`` and with seeded arm noise beyond; ``exact_starts=False`` adds the noise to every
+    episode, for checks that must not reuse the final evaluation's starts.
+    """
+
+    def __init__(self, plan: Plan, stages: list[Stage], encoder: GoalEncoder, *,
+                 render: bool = False) -> None:
+        from leacl.sim.env import LiberoEnv
+        from leacl.sim.instances import InstanceApplier
+
+        self.horizon = plan.total_horizon
+        self.env = LiberoEnv(str(plan.bddl_path), horizon=self.horizon, goal_dim=encoder.dim,
+                             render_mode="rgb_array" if render else None)
+        applier = InstanceApplier(self.env.scene)
+        assert plan.problem.goal is not None
+        target = applier.compiled(plan.problem.goal)
+        self.env.set_goal_fn(lambda scene: target(scene.data))
+        self.goals = [applier.compiled(instantiate(s.subtask).goal) for s in stages]
+        self.codes = [encoder.encode(k, s.subtask.target_params) for k, s in enumerate(stages)]
+        self.init_states = (self.env.init_states if self.env.init_states is not None
+                            else [self.env.get_sim_state()])
+
+    def episodes(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
+                 record: int = 0, exact_starts: bool = True) -> Iterator[ChainedEpisode]:
+        """``n`` chained episodes, the first ``record`` with frames. Arm noise comes from one
+        generator seeded with ``seed``, drawn episode after episode (so a given seed always
+        gives the same starts)."""
+        from leacl.sim import state
+
+        env, rng = self.env, np.random.default_rng(seed)
+        for e in range(n):
+            obs, _ = env.reset(seed=seed + e, options={
+                "sim_state": self.init_states[e % len(self.init_states)],
+                "goal_encoding": self.codes[0]})
+            if e >= len(self.init_states) or not exact_starts:
+                arm = env.scene.data.qpos[env.scene.index.arm_qpos_adr].copy()
+                state.set_robot_joints(env.scene,
+                                       arm + rng.uniform(-ARM_NOISE, ARM_NOISE, arm.shape))
+                state.commit(env.scene)
+                obs = env._observe()
+            yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,
+                                  record=e < record)
+
+    def success_rate(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
+                     exact_starts: bool = True) -> float:
+        """Share of ``n`` chained episodes that reach the target goal."""
+        return sum(ep.success for ep in self.episodes(policy, n, seed,
+                                                      exact_starts=exact_starts)) / n
+
+    def close(self) -> None:
+        self.env.close()
