@@ -40,6 +40,10 @@ class TrainConfig:
     """A subtask is done when held-out success at its target parameters reaches this."""
     eval_episodes: int = 20
     """Held-out episodes per completion check."""
+    chain_episodes: int = 50
+    """Held-out chained episodes that must reach `success_threshold` before the last subtask
+    may end training early (checked only once that subtask's own check passes; 50 so that a
+    chain at 80 % passes by luck in < 5 % of checks)."""
     eval_every: int = 10_000
     """Env steps between completion checks of teachers that cannot say they are at the target."""
     replay_fraction: float = 0.1
@@ -55,8 +59,8 @@ class TrainConfig:
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
-        for name in ("steps", "envs", "n_steps", "batch_size", "eval_episodes", "eval_every",
-                     "checkpoint_every", "start_buffer"):
+        for name in ("steps", "envs", "n_steps", "batch_size", "eval_episodes", "chain_episodes",
+                     "eval_every", "checkpoint_every", "start_buffer"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 <= self.replay_fraction < 1.0:

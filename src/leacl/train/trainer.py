@@ -178,7 +178,7 @@ class CurriculumCallback(BaseCallback):
         def policy(observation: np.ndarray) -> np.ndarray:
             return model.predict(observation, deterministic=True)[0]
 
-        rate = self._chain.success_rate(policy, self.config.eval_episodes,
+        rate = self._chain.success_rate(policy, self.config.chain_episodes,
                                         self.config.seed + 20_000 + self.num_timesteps,
                                         exact_starts=False)
         self.logger.record("eval/chained_success", rate)
