@@ -12,9 +12,9 @@ step and component the work is a Cholesky factorisation and precision of a d x d
   BLAS calls per EM step, where per-component loops reached about a third of the core's
   multiply-add rate.
 * **The per-component algebra is compiled for the data dimension.** Every kernel takes
-  ``dims``, a tuple of length d (``_kernels.dims_token``), so d is a compile-time constant for numba (one
-  specialisation per d, cached on disk) and the triangular loops unroll; at run time they
-  cost about 40 % of the generic version.
+  ``dims``, a tuple of length d (:func:`dims_token`), so d is a compile-time constant for
+  numba (one specialisation per d, cached on disk) and the triangular loops unroll; at run
+  time they cost about 40 % of the generic version.
 
 The formulas are those of sklearn's ``GaussianMixture(covariance_type="full")``: ``reg_covar``
 on the diagonal, weights ``n_k / n``, and a model stops at the first E-step whose mean
@@ -38,6 +38,13 @@ _LN2_LO = 1.90821492927058770002e-10
 _INV_LN2 = 1.44269504088896338700e+00
 _SHIFTER = 6755399441055744.0  # 1.5 * 2^52: adding it rounds to an integer
 _SHIFTER_BITS = int(np.array([_SHIFTER]).view(np.int64)[0])
+
+
+def dims_token(d: int) -> tuple[int, ...]:
+    """A tuple of length ``d``: passed as a kernel's ``dims`` argument it makes the data
+    dimension a compile-time constant (numba specialises on the tuple's type, one cached
+    compilation per ``d``), so small per-dimension loops unroll."""
+    return (0,) * int(d)
 
 
 @numba.njit(cache=True, fastmath={"contract"})  # no reassociation: it would undo the rounding

@@ -26,9 +26,6 @@ from threadpoolctl import ThreadpoolController
 from leacl.teachers import _em, _kernels
 from leacl.teachers.base import Teacher
 
-_LOG_2PI = math.log(2.0 * math.pi)
-
-
 @dataclass
 class Mixture:
     """A fitted full-covariance Gaussian mixture (``k`` components in ``D`` dimensions)."""
@@ -73,11 +70,6 @@ def _kmeans_labels(x: np.ndarray, sizes: np.ndarray, rng: np.random.Generator,
     uniforms = rng.random((k_max - 1, n_models, trials))
     return _kernels.kmeans_labels(np.ascontiguousarray(x, dtype=float), sizes, first, uniforms,
                                   int(max_iter))
-
-
-def _starts_of(sizes: np.ndarray) -> np.ndarray:
-    """Offsets of consecutive segments of the given sizes."""
-    return np.concatenate([[0], np.cumsum(sizes)[:-1]])
 
 
 _BLAS: ThreadpoolController | None = None
@@ -129,7 +121,7 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     center = x.sum(axis=0) / n
     xc = np.ascontiguousarray(x - center, dtype=float)
     labels = np.ascontiguousarray(_kmeans_labels(xc, sizes, rng, kmeans_iter), dtype=np.int64)
-    log_w, means, covs, mean_ll, ok = _em.em_fit(_kernels.dims_token(dim), xc, sizes, labels,
+    log_w, means, covs, mean_ll, ok = _em.em_fit(_em.dims_token(dim), xc, sizes, labels,
                                                  int(max_iter), float(tol), float(reg_covar))
     if not ok:
         raise np.linalg.LinAlgError("a mixture covariance is not positive definite")

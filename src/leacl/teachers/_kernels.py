@@ -15,13 +15,6 @@ import numba
 import numpy as np
 
 
-def dims_token(d: int) -> tuple[int, ...]:
-    """A tuple of length ``d``: passed as a kernel's ``dims`` argument it makes the data
-    dimension a compile-time constant (numba specialises on the tuple's type, one cached
-    compilation per ``d``), so small per-dimension loops unroll."""
-    return (0,) * int(d)
-
-
 @numba.njit(cache=True)
 def _pairwise_sq(x: np.ndarray, xt: np.ndarray) -> np.ndarray:
     """``max(|x_i|^2 + |x_j|^2 - 2 x_i.x_j, 0)`` for all pairs of rows (``xt`` is ``x.T``,

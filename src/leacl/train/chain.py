@@ -21,6 +21,15 @@ ARM_NOISE = 0.02
 """Half-width (rad) of the uniform noise on the arm joints for starts beyond LIBERO's file."""
 
 
+def greedy_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """The deterministic action of an SB3 model, as a function of the observation."""
+
+    def policy(observation: np.ndarray) -> np.ndarray:
+        return model.predict(observation, deterministic=True)[0]
+
+    return policy
+
+
 @dataclass
 class ChainedEpisode:
     success: bool
@@ -53,8 +62,6 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
         if terminated or truncated:
             return ChainedEpisode(bool(terminated), t, k, switches, frames)
     return ChainedEpisode(False, t, k, switches, frames)
-
-
 
 
 class ChainedEvaluator:

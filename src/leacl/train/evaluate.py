@@ -19,10 +19,9 @@ import numpy as np
 from stable_baselines3 import PPO
 
 from leacl.fileio import atomic_write_text
-from leacl.train.chain import ChainedEvaluator
+from leacl.train.chain import ChainedEvaluator, greedy_policy
 from leacl.train.stages import GoalEncoder, stages_for
 from leacl.train.trainer import load_run
-
 
 
 @dataclass
@@ -70,11 +69,7 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     run_dir = Path(run_dir)
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
-    model = PPO.load(find_model(run_dir), device="cpu")
-
-    def policy(observation: np.ndarray) -> np.ndarray:
-        return model.predict(observation, deterministic=True)[0]
-
+    policy = greedy_policy(PPO.load(find_model(run_dir), device="cpu"))
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), render=bool(video))
     frames_dir = run_dir / "videos"
     successes, steps_total = 0, 0

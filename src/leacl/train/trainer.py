@@ -30,7 +30,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan, builtin_plan_for, dump_plan, load_plan
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint, save_checkpoint
-from leacl.train.chain import ChainedEvaluator
+from leacl.train.chain import ChainedEvaluator, greedy_policy
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EpisodeEnv
@@ -80,13 +80,12 @@ def stage_success(model: PPO, env: EpisodeEnv, curriculum: Curriculum, k: int, e
                   seed: int) -> float:
     """Held-out success of stage `k` at its target parameters (deterministic policy); the
     successful end states join stage k's start-state buffer."""
-    wins = 0
+    wins, policy = 0, greedy_policy(model)
     for i in range(episodes):
         env.queue_episode(curriculum.episode_for(k, None))
         obs, _ = env.reset(seed=seed + i)
         while True:
-            action, _ = model.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action)
+            obs, _, terminated, truncated, info = env.step(policy(obs))
             if terminated or truncated:
                 wins += bool(info.get("is_success"))
                 if info.get("is_success"):
@@ -173,12 +172,7 @@ class CurriculumCallback(BaseCallback):
             return True
         if self._chain is None:
             self._chain = self._chain_factory()
-        model = self.model
-
-        def policy(observation: np.ndarray) -> np.ndarray:
-            return model.predict(observation, deterministic=True)[0]
-
-        rate = self._chain.success_rate(policy, self.config.chain_episodes,
+        rate = self._chain.success_rate(greedy_policy(self.model), self.config.chain_episodes,
                                         self.config.seed + 20_000 + self.num_timesteps,
                                         exact_starts=False)
         self.logger.record("eval/chained_success", rate)
