@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=500_000)
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--envs", type=int, default=2)
+    parser.add_argument("--envs", type=int, default=TrainConfig.envs)
     parser.add_argument("--methods", default="leacl,sparse,no-acl")
     parser.add_argument("--runs", type=Path, default=Path("runs/bench_drawer"))
     parser.add_argument("--plan", default=DRAWER, help="plan file (default: the built-in plan)")

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 
@@ -23,7 +25,10 @@ def train(
     out: Path = typer.Option(None, "--out", help="Run directory (default runs/<plan>-<method>-s<seed>)."),
     teacher: str = typer.Option("ladder-adr", "--teacher", help="Curriculum teacher "
                                 "(`leacl teachers list`)."),
-    envs: int = typer.Option(2, "--envs", help="Parallel env processes."),
+    envs: int = typer.Option(TrainConfig.envs, "--envs", help="Envs stepped in lockstep "
+                             "(each PPO update sees 512 steps of each)."),
+    envs_per_worker: int = typer.Option(None, "--envs-per-worker", help="Envs per worker "
+                                        "process (default: spread over the CPU cores)."),
     method: str = typer.Option("leacl", "--method", help=f"One of {', '.join(METHODS)}."),
     resume: Path = typer.Option(None, "--resume", help="Continue the run in this directory "
                                 "from its last checkpoint (other options are taken from it)."),
@@ -32,17 +37,20 @@ def train(
     from leacl.train.trainer import train as run_training
 
     if resume is not None:
-        result = run_training(TrainConfig.load(resume / "config.yaml"), resume=True,
-                              console=console)
+        with _user_errors():
+            result = run_training(TrainConfig.load(resume / "config.yaml"), resume=True,
+                                  console=console)
     else:
         if plan is None:
             raise typer.BadParameter("give a PLAN, or --resume DIR", param_hint="PLAN")
         if method not in METHODS:
             raise typer.BadParameter(f"must be one of {METHODS}", param_hint="--method")
         out = out or Path("runs") / f"{Path(plan).stem}-{method}-s{seed}"
-        config = TrainConfig(plan=plan, out=str(out), method=method, teacher=teacher,
-                             steps=steps, seed=seed, envs=envs)
-        result = run_training(config, console=console)
+        with _user_errors():
+            config = TrainConfig(plan=plan, out=str(out), method=method, teacher=teacher,
+                                 steps=steps, seed=seed, envs=envs,
+                                 envs_per_worker=envs_per_worker)
+            result = run_training(config, console=console)
     _print_stages(result.stages, f"trained {result.steps:,} steps in {result.wall_s:.0f} s "
                   f"-> {result.run_dir}")
 
@@ -69,7 +77,7 @@ def run(
     goal: str = typer.Argument(..., help='A goal such as "open the bottom drawer of the cabinet".'),
     steps: int = typer.Option(500_000, "--steps"),
     seed: int = typer.Option(0, "--seed"),
-    envs: int = typer.Option(2, "--envs"),
+    envs: int = typer.Option(TrainConfig.envs, "--envs", help="Envs stepped in lockstep."),
     episodes: int = typer.Option(50, "--episodes", help="Chained evaluation episodes."),
     out: Path = typer.Option(None, "--out"),
     author: str = typer.Option("auto", "--author", help="Where the plan comes from: llm (needs "
@@ -92,10 +100,24 @@ def run(
         raise typer.BadParameter("must be auto, team or llm", param_hint="--author")
     plan_ref, used = _plan_for(goal, entry.key, out, author)
     console.print(f"plan: {plan_ref} (author: {used})")
-    config = TrainConfig(plan=str(plan_ref), out=str(out), steps=steps, seed=seed, envs=envs)
-    result = run_training(config, console=console)
+    with _user_errors():
+        config = TrainConfig(plan=str(plan_ref), out=str(out), steps=steps, seed=seed, envs=envs)
+        result = run_training(config, console=console)
     _print_stages(result.stages, f"trained {result.steps:,} steps in {result.wall_s:.0f} s")
     _print_eval(evaluate_run(out, episodes, seed=seed))
+
+
+@contextmanager
+def _user_errors() -> Iterator[None]:
+    """Settings this machine cannot run, or a dead env worker: one line and exit code 1 (the
+    run directory keeps its last checkpoint for --resume)."""
+    from leacl.sim.vec_env import WorkerError
+
+    try:
+        yield
+    except (ValueError, FileExistsError, FileNotFoundError, WorkerError) as exc:
+        console.print(f"[red]error:[/red] {exc}")
+        raise typer.Exit(1) from None
 
 
 def _plan_for(goal: str, key: str, out: Path, author: str) -> tuple[Path, str]:

@@ -1,21 +1,33 @@
-"""A Stable-Baselines3 ``VecEnv`` with one worker process per env and shared-memory buffers.
+"""A Stable-Baselines3 ``VecEnv`` over worker processes that each step several envs, with
+shared-memory buffers.
 
-SB3's ``SubprocVecEnv`` pickles every observation and info dict through a pipe; at ~1 ms per
-env step that costs as much as the physics. Here actions, observations, terminal observations,
-rewards and flags live in shared memory; a step is one byte sent to each worker and an empty
-reply back. Info dicts travel (pickled) only on episode ends, where SB3 needs them.
+SB3's ``SubprocVecEnv`` runs one env per process and pickles every observation and info dict
+through a pipe; at ~1 ms per env step that costs as much as the physics. Here actions,
+observations, terminal observations, rewards and flags live in shared memory; a step is one short
+message to each worker, which steps its envs back to back and replies with one message. Info
+dicts travel (pickled) only on episode ends, where SB3 needs them. Hosting several envs per
+worker (``envs_per_worker``) amortises that message and the policy's forward pass over more env
+steps (docs/training.md, "The rollout loop").
+
+Calls that must reach a worker before its next step but need no answer (the trainer queueing the
+next episode) go through :meth:`LiberoVecEnv.queue_env_method`: they ride on the next message to
+that worker instead of a round trip each.
 
 Infos follow ``SubprocVecEnv``: every step carries ``is_success`` and ``sim_unstable``; on an
 episode end the worker auto-resets and the info adds ``terminal_observation``,
 ``TimeLimit.truncated`` and whatever else the env put in its final info. Extra info keys of
 non-final steps are not forwarded (put per-step diagnostics in observations or use
 ``env_method``). Wrap with ``VecMonitor`` for episode statistics.
+
+A worker that dies (killed, out of memory) makes the next step or call raise
+:class:`WorkerError` naming the worker, its envs and its exit code.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import pickle
+import time
 import traceback
 from multiprocessing import resource_tracker, shared_memory
 from collections.abc import Callable, Sequence
@@ -46,7 +58,7 @@ class WorkerError(RuntimeError):
 class _Buffers:
     """Numpy views over named shared-memory blocks; pickles by name so workers can attach."""
 
-    _FIELDS = ("obs", "terminal_obs", "actions", "rewards", "flags")
+    _FIELDS = ("obs", "terminal_obs", "actions", "rewards", "flags", "busy")
 
     def __init__(self, n_envs: int, obs_shape: tuple[int, ...], obs_dtype: np.dtype, act_dim: int):
         self.n_envs, self.obs_shape, self.act_dim = n_envs, tuple(obs_shape), act_dim
@@ -66,6 +78,7 @@ class _Buffers:
             "actions": ((n, self.act_dim), np.dtype(np.float64)),
             "rewards": ((n,), np.dtype(np.float64)),
             "flags": ((n, 4), np.dtype(np.uint8)),
+            "busy": ((n,), np.dtype(np.float64)),  # seconds each env spent in step + reset
         }[name]
         return shape, int(np.prod(shape)) * dtype.itemsize, dtype
 
@@ -97,54 +110,76 @@ class _Buffers:
                 shm.unlink()
 
 
-def _worker(conn: Any, index: int, env_fn: CloudpickleWrapper) -> None:
-    """Build one env, report its spaces, attach the buffers, then serve commands.
+def _worker(conn: Any, first: int, env_fns: CloudpickleWrapper) -> None:
+    """Build this worker's envs (global indices ``first, first + 1, ...``), report their spaces,
+    attach the buffers, then serve commands until ``close`` or a closed pipe.
 
-    Steps go through shared memory; everything else through pickled calls.
+    Steps go through shared memory; everything else through pickled calls. Every command may
+    carry deferred calls (``(local_index, method, args, kwargs)``), run before the command.
     """
     try:
-        env = env_fn.var()
-        conn.send_bytes(_OK + pickle.dumps(
-            (env.observation_space, env.action_space, getattr(env, "render_mode", None))))
+        envs = [fn() for fn in env_fns.var]
+        conn.send_bytes(_OK + pickle.dumps([
+            (env.observation_space, env.action_space, getattr(env, "render_mode", None))
+            for env in envs]))
     except Exception:
-        conn.send_bytes(_ERR + pickle.dumps(f"worker {index}:\n{traceback.format_exc()}"))
+        conn.send_bytes(_ERR + pickle.dumps(
+            f"env worker for envs {first}..{first + len(env_fns.var) - 1}:\n"
+            f"{traceback.format_exc()}"))
         conn.close()
         return
     buffers: _Buffers = pickle.loads(conn.recv_bytes())
-    obs_row, term_row = buffers.obs[index], buffers.terminal_obs[index]
-    action, flags = buffers.actions[index], buffers.flags[index]
-    rewards = buffers.rewards
+    rows = range(first, first + len(envs))
     while True:
         try:
             message = conn.recv_bytes()
         except (EOFError, KeyboardInterrupt):
             break
         try:
-            if message == _STEP:
-                obs, reward, terminated, truncated, info = env.step(action.astype(np.float32))
-                rewards[index] = reward
-                flags[_TERMINATED], flags[_TRUNCATED] = terminated, truncated
-                flags[_SUCCESS] = bool(info.get("is_success", False))
-                flags[_UNSTABLE] = bool(info.get("sim_unstable", False))
-                if terminated or truncated:
-                    term_row[...] = obs
-                    obs, reset_info = env.reset()
-                    obs_row[...] = obs
-                    conn.send_bytes(_OK + pickle.dumps((info, reset_info)))
-                else:
-                    obs_row[...] = obs
-                    conn.send_bytes(_OK)
+            kind, deferred, payload = message[:1], (), None
+            if len(message) > 1:
+                deferred, payload = pickle.loads(message[1:])
+            for local, name, args, kwargs in deferred:
+                envs[local].get_wrapper_attr(name)(*args, **kwargs)
+            if kind == _STEP:
+                ended = [_step(env, i, buffers) for env, i in zip(envs, rows)]
+                ended = [e for e in ended if e is not None]
+                conn.send_bytes(_OK + pickle.dumps(ended) if ended else _OK)
                 continue
-            cmd, data = pickle.loads(message[1:])
+            cmd, indices, data = payload
             if cmd == "close":
-                env.close()
+                for env in envs:
+                    env.close()
                 buffers.release()
                 conn.send_bytes(_OK + pickle.dumps(None))
                 break
-            conn.send_bytes(_OK + pickle.dumps(_call(env, cmd, data, obs_row)))
+            conn.send_bytes(_OK + pickle.dumps(
+                [_call(envs[i - first], cmd, data, buffers.obs[i]) for i in indices]))
         except Exception:  # reported to the parent, which raises WorkerError
-            conn.send_bytes(_ERR + pickle.dumps(f"worker {index}:\n{traceback.format_exc()}"))
+            conn.send_bytes(_ERR + pickle.dumps(
+                f"env worker for envs {rows[0]}..{rows[-1]}:\n{traceback.format_exc()}"))
     conn.close()
+
+
+def _step(env: gym.Env, i: int, buffers: _Buffers) -> tuple[int, dict, dict] | None:
+    """Step env ``i`` with its action row; on an episode end reset it and return what the
+    parent needs for the infos."""
+    start = time.perf_counter()
+    flags = buffers.flags[i]
+    obs, reward, terminated, truncated, info = env.step(buffers.actions[i].astype(np.float32))
+    buffers.rewards[i] = reward
+    flags[_TERMINATED], flags[_TRUNCATED] = terminated, truncated
+    flags[_SUCCESS] = bool(info.get("is_success", False))
+    flags[_UNSTABLE] = bool(info.get("sim_unstable", False))
+    if terminated or truncated:
+        buffers.terminal_obs[i] = obs
+        obs, reset_info = env.reset()
+        buffers.obs[i] = obs
+        buffers.busy[i] += time.perf_counter() - start
+        return i, info, reset_info
+    buffers.obs[i] = obs
+    buffers.busy[i] += time.perf_counter() - start
+    return None
 
 
 def _call(env: gym.Env, cmd: str, data: Any, obs_row: np.ndarray) -> Any:
@@ -176,16 +211,22 @@ def _call(env: gym.Env, cmd: str, data: Any, obs_row: np.ndarray) -> Any:
 
 
 class LiberoVecEnv(VecEnv):
-    """N envs in N processes (each builds its own scene), lockstep, shared-memory transport.
+    """N envs in ceil(N / envs_per_worker) processes (each env builds its own scene), lockstep,
+    shared-memory transport.
 
     :param env_fns: callables building one Gymnasium env each (picklable with cloudpickle); the
         observation space must be a ``Box``.
+    :param envs_per_worker: envs hosted and stepped back to back by one worker process (the last
+        worker takes the remainder).
     :param start_method: ``"forkserver"`` (default where available), ``"spawn"`` or ``"fork"``.
     """
 
-    def __init__(self, env_fns: Sequence[Callable[[], gym.Env]], start_method: str | None = None):
+    def __init__(self, env_fns: Sequence[Callable[[], gym.Env]], envs_per_worker: int = 1,
+                 start_method: str | None = None):
         if not env_fns:
             raise ValueError("need at least one env")
+        if envs_per_worker < 1:
+            raise ValueError(f"envs_per_worker must be >= 1, got {envs_per_worker}")
         if start_method is None:
             start_method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         ctx = mp.get_context(start_method)
@@ -195,23 +236,32 @@ class LiberoVecEnv(VecEnv):
         resource_tracker.ensure_running()
         self.closed = False
         self.waiting = False
+        n = len(env_fns)
+        self._firsts = list(range(0, n, envs_per_worker))
+        self._worker_of = [i // envs_per_worker for i in range(n)]
         self._conns: list[Any] = []
         self._processes: list[Any] = []
-        for i, fn in enumerate(env_fns):
+        self._deferred: list[list[tuple[int, str, tuple, dict]]] = [[] for _ in self._firsts]
+        for first in self._firsts:
+            fns = list(env_fns[first:first + envs_per_worker])
             parent, child = ctx.Pipe()
-            process = ctx.Process(target=_worker, args=(child, i, CloudpickleWrapper(fn)),
+            process = ctx.Process(target=_worker, args=(child, first, CloudpickleWrapper(fns)),
                                   daemon=True)
             process.start()
             child.close()
             self._conns.append(parent)
             self._processes.append(process)
         spaces = []
-        for i in range(len(env_fns)):
-            status, payload = _split(self._conns[i].recv_bytes())
+        for w in range(len(self._firsts)):
+            try:
+                status, payload = _split(self._recv_raw(w))
+            except WorkerError:
+                self._terminate()
+                raise
             if status != _OK:
                 self._terminate()
                 raise WorkerError(pickle.loads(payload))
-            spaces.append(pickle.loads(payload))
+            spaces.extend(pickle.loads(payload))
         observation_space, action_space, render_mode = spaces[0]
         if not isinstance(observation_space, gym.spaces.Box):
             self._terminate()
@@ -219,18 +269,28 @@ class LiberoVecEnv(VecEnv):
         if any(s[0] != observation_space or s[1] != action_space for s in spaces):
             self._terminate()
             raise ValueError("all envs of a LiberoVecEnv must share observation and action spaces")
-        self._buffers = _Buffers(len(env_fns), observation_space.shape, observation_space.dtype,
+        self._buffers = _Buffers(n, observation_space.shape, observation_space.dtype,
                                  int(np.prod(action_space.shape)))
         message = pickle.dumps(self._buffers)
         for conn in self._conns:
             conn.send_bytes(message)
         self.render_mode = render_mode
-        super().__init__(len(env_fns), observation_space, action_space)
+        super().__init__(n, observation_space, action_space)
+
+    @property
+    def n_workers(self) -> int:
+        return len(self._conns)
+
+    @property
+    def pids(self) -> list[int | None]:
+        """Worker process ids, in worker order."""
+        return [p.pid for p in self._processes]
 
     def _terminate(self) -> None:
-        """Stop workers after a failed start (they hold nothing worth a clean shutdown)."""
+        """Stop workers after a failed start or a dead worker (nothing worth a clean shutdown)."""
         for process in self._processes:
-            process.terminate()
+            if process.is_alive():
+                process.terminate()
             process.join(timeout=10)
         for conn in self._conns:
             conn.close()
@@ -240,39 +300,54 @@ class LiberoVecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._buffers.actions[...] = np.asarray(actions, dtype=np.float64).reshape(
             self.num_envs, -1)
-        for conn in self._conns:
-            conn.send_bytes(_STEP)
+        for w in range(self.n_workers):
+            self._send_raw(w, _STEP + self._pack(w, None) if self._deferred[w] else _STEP)
         self.waiting = True
 
     def step_wait(self) -> VecEnvStepReturn:
-        replies = [conn.recv_bytes() for conn in self._conns]
+        replies = [self._recv_raw(w) for w in range(self.n_workers)]
         self.waiting = False
         buf = self._buffers
         flags = buf.flags.astype(bool)
         dones = flags[:, _TERMINATED] | flags[:, _TRUNCATED]
-        infos: list[dict[str, Any]] = []
-        for i, reply in enumerate(replies):
+        success, unstable = flags[:, _SUCCESS].tolist(), flags[:, _UNSTABLE].tolist()
+        infos: list[dict[str, Any]] = [
+            {"is_success": s, "sim_unstable": u} for s, u in zip(success, unstable)]
+        for reply in replies:
             status, payload = _split(reply)
             if status != _OK:
                 raise WorkerError(pickle.loads(payload))
-            if payload:
-                info, self.reset_infos[i] = pickle.loads(payload)
+            if not payload:
+                continue
+            for i, info, reset_info in pickle.loads(payload):
+                self.reset_infos[i] = reset_info
                 info = dict(info)
                 info["terminal_observation"] = buf.terminal_obs[i].copy()
                 info["TimeLimit.truncated"] = bool(
                     flags[i, _TRUNCATED] and not flags[i, _TERMINATED])
-            else:
-                info = {}
-            info["is_success"] = bool(flags[i, _SUCCESS])
-            info["sim_unstable"] = bool(flags[i, _UNSTABLE])
-            infos.append(info)
+                info["is_success"], info["sim_unstable"] = success[i], unstable[i]
+                infos[i] = info
         return buf.obs.copy(), buf.rewards.astype(np.float32), dones, infos
+
+    def busy_seconds(self) -> np.ndarray:
+        """Seconds each env has spent inside its steps (auto-resets included) since the start:
+        the physics' share of the wall time, for throughput accounting."""
+        return self._buffers.busy.copy()
+
+    def queue_env_method(self, method_name: str, *method_args: Any,
+                         indices: VecEnvIndices = None, **method_kwargs: Any) -> None:
+        """Call ``method_name`` on the given envs before their next step or call, without
+        waiting for (or returning) a result; an error surfaces at that next step or call."""
+        for i in self._get_indices(indices):
+            w = self._worker_of[i]
+            self._deferred[w].append((i - self._firsts[w], method_name, method_args,
+                                      method_kwargs))
 
     # ---------------------------------------------------------------------- control path
     def reset(self) -> np.ndarray:
         for i in range(self.num_envs):
-            self._send(i, "reset", (self._seeds[i], self._options[i]))
-        self.reset_infos = self._recv_all(range(self.num_envs))
+            self._send_call(i, "reset", (self._seeds[i], self._options[i]))
+        self.reset_infos = [self._recv_call(i) for i in range(self.num_envs)]
         self._reset_seeds()
         self._reset_options()
         return self._buffers.obs.copy()
@@ -280,17 +355,20 @@ class LiberoVecEnv(VecEnv):
     def close(self) -> None:
         if self.closed:
             return
-        if self.waiting:
-            for conn in self._conns:
-                conn.recv_bytes()
-        for i in range(self.num_envs):
-            try:
-                self._send(i, "close", None)
-                self._recv(i)
-            except (BrokenPipeError, EOFError, WorkerError):
-                pass  # the worker is gone already; nothing left to close
+        try:
+            if self.waiting:
+                for w in range(self.n_workers):
+                    self._recv_raw(w)
+            for w in range(self.n_workers):
+                self._send_raw(w, _CALL + self._pack(w, ("close", [], None)))
+                self._recv_raw(w)
+        except WorkerError:
+            pass  # a worker is gone already; the others are stopped below
         for process in self._processes:
             process.join(timeout=10)
+            if process.is_alive():
+                process.terminate()
+                process.join(timeout=10)
         for conn in self._conns:
             conn.close()
         self._buffers.release()
@@ -317,24 +395,55 @@ class LiberoVecEnv(VecEnv):
         return self._broadcast("is_wrapped", wrapper_class, indices)
 
     def _broadcast(self, cmd: str, data: Any, indices: VecEnvIndices) -> list[Any]:
+        """One message per worker that holds a target env; results in target order. Every
+        worker's reply is read before an error is raised, so no stale reply is left in a pipe."""
         targets = list(self._get_indices(indices))
+        by_worker: dict[int, list[int]] = {}
         for i in targets:
-            self._send(i, cmd, data)
-        return self._recv_all(targets)
-
-    def _send(self, i: int, cmd: str, data: Any) -> None:
-        self._conns[i].send_bytes(_CALL + pickle.dumps((cmd, data)))
-
-    def _recv(self, i: int) -> Any:
-        return self._recv_all([i])[0]
-
-    def _recv_all(self, targets: Sequence[int]) -> list[Any]:
-        """Read every target's reply before raising, so no stale reply is left in a pipe."""
-        replies = [_split(self._conns[i].recv_bytes()) for i in targets]
-        for status, payload in replies:
+            by_worker.setdefault(self._worker_of[i], []).append(i)
+        for w, envs in by_worker.items():
+            self._send_raw(w, _CALL + self._pack(w, (cmd, envs, data)))
+        replies = {w: _split(self._recv_raw(w)) for w in by_worker}
+        results: dict[int, Any] = {}
+        for w, (status, payload) in replies.items():
             if status != _OK:
                 raise WorkerError(pickle.loads(payload))
-        return [pickle.loads(payload) for _, payload in replies]
+            results.update(zip(by_worker[w], pickle.loads(payload)))
+        return [results[i] for i in targets]
+
+    def _send_call(self, i: int, cmd: str, data: Any) -> None:
+        w = self._worker_of[i]
+        self._send_raw(w, _CALL + self._pack(w, (cmd, [i], data)))
+
+    def _recv_call(self, i: int) -> Any:
+        status, payload = _split(self._recv_raw(self._worker_of[i]))
+        if status != _OK:
+            raise WorkerError(pickle.loads(payload))
+        return pickle.loads(payload)[0]
+
+    def _pack(self, w: int, payload: Any) -> bytes:
+        """Pickle ``payload`` with worker ``w``'s deferred calls (which it runs first)."""
+        deferred, self._deferred[w] = self._deferred[w], []
+        return pickle.dumps((deferred, payload))
+
+    def _send_raw(self, w: int, message: bytes) -> None:
+        try:
+            self._conns[w].send_bytes(message)
+        except (BrokenPipeError, ConnectionResetError, OSError) as exc:
+            raise self._died(w) from exc
+
+    def _recv_raw(self, w: int) -> bytes:
+        try:
+            return self._conns[w].recv_bytes()
+        except (EOFError, ConnectionResetError, OSError) as exc:
+            raise self._died(w) from exc
+
+    def _died(self, w: int) -> WorkerError:
+        process = self._processes[w]
+        process.join(timeout=1)
+        last = self._firsts[w + 1] - 1 if w + 1 < len(self._firsts) else len(self._worker_of) - 1
+        return WorkerError(f"env worker {w} (pid {process.pid}, envs {self._firsts[w]}..{last}) "
+                           f"died with exit code {process.exitcode}")
 
 
 def _split(message: bytes) -> tuple[bytes, bytes]:
@@ -347,8 +456,8 @@ def _make_libero_env(kwargs: dict[str, Any]) -> gym.Env:
     return LiberoEnv(**kwargs)
 
 
-def make_libero_vec_env(n_envs: int, start_method: str | None = None,
+def make_libero_vec_env(n_envs: int, envs_per_worker: int = 1, start_method: str | None = None,
                         **env_kwargs: Any) -> LiberoVecEnv:
-    """``n_envs`` copies of ``LiberoEnv(**env_kwargs)``, one process each."""
+    """``n_envs`` copies of ``LiberoEnv(**env_kwargs)``, ``envs_per_worker`` per process."""
     return LiberoVecEnv([partial(_make_libero_env, env_kwargs) for _ in range(n_envs)],
-                        start_method=start_method)
+                        envs_per_worker=envs_per_worker, start_method=start_method)

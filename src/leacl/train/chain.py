@@ -8,7 +8,7 @@ total horizon (the plan's summed subtask horizons). Used by the final evaluation
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,21 +91,28 @@ class ChainedEvaluator:
                             else [self.env.get_sim_state()])
 
     def episodes(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
-                 record: int = 0, exact_starts: bool = True) -> Iterator[ChainedEpisode]:
+                 record: int = 0, exact_starts: bool = True,
+                 only: Collection[int] | None = None) -> Iterator[ChainedEpisode]:
         """``n`` chained episodes, the first ``record`` with frames. Arm noise comes from one
         generator seeded with ``seed``, drawn episode after episode (so a given seed always
-        gives the same starts)."""
+        gives the same starts). ``only``: run just these episode indices (the noise stream is
+        still drawn for the others, so episode ``e`` is the same in any subset)."""
         from leacl.sim import state
 
         env, rng = self.env, np.random.default_rng(seed)
+        wanted = None if only is None else set(only)
+        n_arm = len(env.scene.index.arm_qpos_adr)
         for e in range(n):
+            noisy = e >= len(self.init_states) or not exact_starts
+            noise = rng.uniform(-ARM_NOISE, ARM_NOISE, n_arm) if noisy else None
+            if wanted is not None and e not in wanted:
+                continue
             obs, _ = env.reset(seed=seed + e, options={
                 "sim_state": self.init_states[e % len(self.init_states)],
                 "goal_encoding": self.codes[0]})
-            if e >= len(self.init_states) or not exact_starts:
+            if noise is not None:
                 arm = env.scene.data.qpos[env.scene.index.arm_qpos_adr].copy()
-                state.set_robot_joints(env.scene,
-                                       arm + rng.uniform(-ARM_NOISE, ARM_NOISE, arm.shape))
+                state.set_robot_joints(env.scene, arm + noise)
                 state.commit(env.scene)
                 obs = env._observe()
             yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,

@@ -31,7 +31,11 @@ class TrainConfig:
     steps: int = 500_000
     """Total env steps over all subtasks."""
     seed: int = 0
-    envs: int = 2
+    envs: int = 8
+    """Envs stepped in lockstep; each PPO update sees ``n_steps * envs`` env steps."""
+    envs_per_worker: int | None = None
+    """Envs one worker process hosts and steps back to back (None: spread over the CPU cores,
+    ceil(envs / cores)); rollouts are identical for any value."""
     learning_rate: float = 2e-4
     n_steps: int = 512
     batch_size: int = 64
@@ -44,6 +48,8 @@ class TrainConfig:
     """Held-out chained episodes that must reach `success_threshold` before the last subtask
     may end training early (checked only once that subtask's own check passes; 50 so that a
     chain at 80 % passes by luck in < 5 % of checks)."""
+    eval_workers: int | None = None
+    """Processes that run held-out episodes in parallel (None: one per CPU core)."""
     eval_every: int = 10_000
     """Env steps between completion checks of teachers that cannot say they are at the target."""
     replay_fraction: float = 0.1
@@ -63,6 +69,10 @@ class TrainConfig:
                      "eval_every", "checkpoint_every", "start_buffer"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("envs_per_worker", "eval_workers"):
+            value = getattr(self, name)
+            if value is not None and int(value) < 1:
+                raise ValueError(f"{name} must be >= 1 or null, got {value}")
         if not 0.0 <= self.replay_fraction < 1.0:
             raise ValueError(f"replay_fraction must be in [0, 1), got {self.replay_fraction}")
         if not 0.0 < self.success_threshold <= 1.0:

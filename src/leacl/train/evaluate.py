@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from stable_baselines3 import PPO
-
 from leacl.fileio import atomic_write_text
-from leacl.train.chain import ChainedEvaluator, greedy_policy
+from leacl.train.chain import ChainedEpisode, ChainedEvaluator, greedy_policy
+from leacl.train.episode_pool import EpisodePool
+from leacl.train.ppo import fast_distributions, load_ppo
 from leacl.train.stages import GoalEncoder, stages_for
 from leacl.train.trainer import load_run
 
@@ -64,25 +65,21 @@ def find_model(run_dir: Path) -> Path:
 
 
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
-                 write: bool = True) -> EvalResult:
-    """Evaluate a run directory's policy on chained episodes of its target task."""
+                 write: bool = True, workers: int | None = None) -> EvalResult:
+    """Evaluate a run directory's policy on chained episodes of its target task, in
+    ``workers`` processes (default one per CPU core; the result does not depend on it)."""
     run_dir = Path(run_dir)
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
-    policy = greedy_policy(PPO.load(find_model(run_dir), device="cpu"))
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), render=bool(video))
-    frames_dir = run_dir / "videos"
+    model = load_ppo(find_model(run_dir), None, "cpu")
     successes, steps_total = 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
-    try:
-        for e, episode in enumerate(evaluator.episodes(policy, episodes, seed, record=video)):
-            reached[: episode.reached] += 1
-            successes += episode.success
-            steps_total += episode.steps
-            if episode.frames:
-                _write_video(frames_dir / f"episode_{e:03d}.mp4", episode.frames)
-    finally:
-        evaluator.close()
+    for e, episode in enumerate(_episodes(model, plan, stages, episodes, seed, video, workers)):
+        reached[: episode.reached] += 1
+        successes += episode.success
+        steps_total += episode.steps
+        if episode.frames:
+            _write_video(run_dir / "videos" / f"episode_{e:03d}.mp4", episode.frames)
     result = EvalResult(episodes, successes, successes / episodes,
                         wilson_interval(successes, episodes), [s.name for s in stages],
                         (reached / episodes).tolist(), steps_total / episodes, seed, str(run_dir))
@@ -90,6 +87,24 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
         atomic_write_text(run_dir / f"eval_seed{seed}_n{episodes}.json",
                           json.dumps(result.as_dict(), indent=2))
     return result
+
+
+def _episodes(model: Any, plan: Any, stages: list[Any], n: int, seed: int, video: int,
+              workers: int | None) -> list[ChainedEpisode]:
+    """The run's chained episodes: in this process when recording video, else in a pool."""
+    with fast_distributions():
+        if video:
+            evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), render=True)
+            try:
+                return list(evaluator.episodes(greedy_policy(model), n, seed, record=video))
+            finally:
+                evaluator.close()
+        pool = EpisodePool(workers or os.cpu_count() or 1)
+        try:
+            return pool.chained_episodes(model.policy, (plan, stages, GoalEncoder(stages)), n,
+                                         seed)
+        finally:
+            pool.close()
 
 
 def _write_video(path: Path, frames: list[np.ndarray]) -> None:

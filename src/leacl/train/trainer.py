@@ -29,10 +29,12 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan, builtin_plan_for, dump_plan, load_plan
+from leacl.train.capacity import check_env_count, cpu_cores, envs_per_worker
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint, save_checkpoint
-from leacl.train.chain import ChainedEvaluator, greedy_policy
+from leacl.train.episode_pool import EpisodePool
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
+from leacl.train.ppo import fast_distributions, load_ppo, new_ppo
 from leacl.train.episode_env import EpisodeEnv
 from leacl.train.stages import Stage, stages_for
 from leacl.train.vec import CurriculumVecEnv
@@ -67,48 +69,44 @@ def make_episode_env(bddl: str, horizon: int, goal_dim: int,
                                 render_mode=render_mode))
 
 
-def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int) -> VecEnv:
+def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
+                 envs_per_worker: int = 1) -> VecEnv:
     factory = partial(make_episode_env, bddl, horizon, goal_dim)
     if n_envs == 1:
         return DummyVecEnv([factory])
     from leacl.sim.vec_env import LiberoVecEnv
 
-    return LiberoVecEnv([factory] * n_envs)
+    return LiberoVecEnv([factory] * n_envs, envs_per_worker=envs_per_worker)
 
 
-def stage_success(model: PPO, env: EpisodeEnv, curriculum: Curriculum, k: int, episodes: int,
-                  seed: int) -> float:
-    """Held-out success of stage `k` at its target parameters (deterministic policy); the
-    successful end states join stage k's start-state buffer."""
-    wins, policy = 0, greedy_policy(model)
-    for i in range(episodes):
-        env.queue_episode(curriculum.episode_for(k, None))
-        obs, _ = env.reset(seed=seed + i)
-        while True:
-            obs, _, terminated, truncated, info = env.step(policy(obs))
-            if terminated or truncated:
-                wins += bool(info.get("is_success"))
-                if info.get("is_success"):
-                    curriculum.add_start_state(k, info["end_state"])
-                break
-    return wins / episodes
+def stage_success(model: PPO, pool: EpisodePool, env_args: tuple[str, int, int],
+                  curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
+    """Held-out success of stage `k` at its target parameters (deterministic policy, episode
+    i reset with seed + i, in parallel); the successful end states join stage k's start-state
+    buffer in episode order."""
+    items = [(curriculum.episode_for(k, None), seed + i) for i in range(episodes)]
+    results = pool.stage_episodes(model.policy, env_args, items)
+    for success, end_state in results:
+        if success and end_state is not None:
+            curriculum.add_start_state(k, end_state)
+    return sum(success for success, _ in results) / episodes
 
 
 class CurriculumCallback(BaseCallback):
     """Stage switching, TensorBoard scalars, checkpoints and the progress bar."""
 
     def __init__(self, config: TrainConfig, run_dir: Path, curriculum: Curriculum,
-                 cvenv: CurriculumVecEnv, eval_env_factory: Any, chain_factory: Any,
-                 progress: Progress | None, stage_start: int, history: list[dict[str, Any]]):
+                 cvenv: CurriculumVecEnv, env_args: tuple[str, int, int],
+                 chain_args: tuple[Plan, list[Stage], Any], progress: Progress | None,
+                 stage_start: int, history: list[dict[str, Any]]):
         super().__init__()
         self.config = config
         self.run_dir = run_dir
         self.curriculum = curriculum
         self.cvenv = cvenv
-        self._eval_env_factory = eval_env_factory
-        self._eval_env: EpisodeEnv | None = None
-        self._chain_factory = chain_factory
-        self._chain: ChainedEvaluator | None = None
+        self._env_args = env_args
+        self._chain_args = chain_args
+        self._pool = EpisodePool(config.eval_workers or cpu_cores())
         self.progress = progress
         self._task = progress.add_task("training", total=config.steps) if progress else None
         self.stage_start = stage_start
@@ -154,8 +152,8 @@ class CurriculumCallback(BaseCallback):
         budget = (cfg.steps - self.stage_start) / stages_left
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
-            rate = stage_success(self.model, self._eval(), cur, k, cfg.eval_episodes,
-                                 cfg.seed + 10_000 + self.num_timesteps)
+            rate = stage_success(self.model, self._pool, self._env_args, cur, k,
+                                 cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
             if rate >= cfg.success_threshold and self._chain_works(stages_left):
                 self._advance("mastered", rate)
@@ -170,11 +168,10 @@ class CurriculumCallback(BaseCallback):
         check."""
         if stages_left > 1 or len(self.curriculum.stages) == 1:
             return True
-        if self._chain is None:
-            self._chain = self._chain_factory()
-        rate = self._chain.success_rate(greedy_policy(self.model), self.config.chain_episodes,
-                                        self.config.seed + 20_000 + self.num_timesteps,
-                                        exact_starts=False)
+        episodes = self._pool.chained_episodes(
+            self.model.policy, self._chain_args, self.config.chain_episodes,
+            self.config.seed + 20_000 + self.num_timesteps, exact_starts=False)
+        rate = sum(e.success for e in episodes) / self.config.chain_episodes
         self.logger.record("eval/chained_success", rate)
         self.history[-1]["eval/chained_success"] = rate
         return rate >= self.config.success_threshold
@@ -185,11 +182,6 @@ class CurriculumCallback(BaseCallback):
         self._last_eval = -self.config.eval_every
         if not self.curriculum.finished:
             self.cvenv.requeue()
-
-    def _eval(self) -> EpisodeEnv:
-        if self._eval_env is None:
-            self._eval_env = self._eval_env_factory()
-        return self._eval_env
 
     def _stage_label(self) -> str:
         cur = self.curriculum
@@ -207,11 +199,9 @@ class CurriculumCallback(BaseCallback):
         atomic_write_text(self.run_dir / "history.json", json.dumps(self.history))
         self._last_ckpt = self.num_timesteps
 
-    def _on_training_end(self) -> None:
-        if self._eval_env is not None:
-            self._eval_env.close()
-        if self._chain is not None:
-            self._chain.close()
+    def close(self) -> None:
+        """Stop the held-out episode workers."""
+        self._pool.close()
 
 
 def train(config: TrainConfig, *, resume: bool = False, console: Console | None = None,
@@ -223,6 +213,9 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
         if ckpt is None:
             raise FileNotFoundError(f"{run_dir} has no checkpoint to resume from")
         config = TrainConfig.load(run_dir / "config.yaml")
+    per_worker = envs_per_worker(config.envs, config.envs_per_worker)
+    check_env_count(config.envs, per_worker, config.eval_workers or cpu_cores())
+    if resume:
         plan = load_plan(run_dir / "plan.yaml")
     else:
         if ckpt is not None:
@@ -252,42 +245,33 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
                        if h["steps"] <= progress_state["steps"]]
     bddl, horizon = str(plan.bddl_path), max(s.horizon for s in stages)
     goal_dim = curriculum.encoder.dim
-    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs))
+    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum)
     if resume:
-        model = PPO.load(ckpt / "model.zip", env=cvenv, device=config.device)
+        model = load_ppo(ckpt / "model.zip", cvenv, config.device)
     else:
-        model = _new_model(config, cvenv, run_dir)
+        model = new_ppo(config, cvenv, run_dir / "tensorboard")
     start = time.perf_counter()
     console = console or Console()
     columns = (TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),
                TextColumn("ETA"), TimeRemainingColumn())
     progress = Progress(*columns, console=console, disable=not show_progress)
-    callback = CurriculumCallback(config, run_dir, curriculum, cvenv,
-                                  partial(make_episode_env, bddl, horizon, goal_dim),
-                                  partial(ChainedEvaluator, plan, stages, curriculum.encoder),
-                                  progress, stage_start, history)
+    callback = CurriculumCallback(config, run_dir, curriculum, cvenv, (bddl, horizon, goal_dim),
+                                  (plan, stages, curriculum.encoder), progress, stage_start,
+                                  history)
     try:
-        with progress:
+        with progress, fast_distributions():
             remaining = max(config.steps - model.num_timesteps, 0)
             if remaining and not curriculum.finished:
                 model.learn(total_timesteps=remaining, callback=callback,
                             reset_num_timesteps=False, tb_log_name="ppo")
     finally:
         cvenv.close()
+        callback.close()
     _finish(run_dir, model, curriculum, callback, stages)
     return RunResult(run_dir, model.num_timesteps, time.perf_counter() - start,
                      [r.as_dict() for r in curriculum.records])
-
-
-def _new_model(config: TrainConfig, env: VecEnv, run_dir: Path) -> PPO:
-    return PPO(
-        "MlpPolicy", env, learning_rate=config.learning_rate, n_steps=config.n_steps,
-        batch_size=config.batch_size, seed=config.seed, device=config.device, verbose=0,
-        tensorboard_log=str(run_dir / "tensorboard"),
-        policy_kwargs={"net_arch": {"pi": list(config.net_arch), "vf": list(config.net_arch)}},
-    )
 
 
 def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, callback: CurriculumCallback,

@@ -3,6 +3,8 @@
 Each env always has one episode running and one queued (see `episode_env`). When an env reports
 done, the episode that just started there is the one queued before, so we queue a fresh one for
 after it. Returns are summed here (rewards are sparse, so the return is the success flag).
+On a `LiberoVecEnv` the queueing rides on the next step's message to the worker
+(`queue_env_method`) instead of costing a round trip per finished episode.
 """
 
 from __future__ import annotations
@@ -19,13 +21,15 @@ class CurriculumVecEnv(VecEnvWrapper):
         self.curriculum = curriculum
         self._returns = np.zeros(self.num_envs, dtype=np.float64)
         self.episode_lengths: list[int] = []
+        queue = getattr(venv, "queue_env_method", None)
+        self._queue = queue if queue is not None else venv.env_method
 
     def reset(self) -> np.ndarray:
         for i in range(self.num_envs):
-            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+            self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
         obs = self.venv.reset()
         for i in range(self.num_envs):
-            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+            self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
         self._returns[:] = 0.0
         return obs
 
@@ -38,10 +42,10 @@ class CurriculumVecEnv(VecEnvWrapper):
             self.episode_lengths.append(int(info.get("episode_steps", 0)))
             info.pop("end_state", None)  # large and only the curriculum needs it
             self._returns[i] = 0.0
-            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+            self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
         return obs, rewards, dones, infos
 
     def requeue(self) -> None:
         """Replace every env's queued episode (after the stage changed)."""
         for i in range(self.num_envs):
-            self.venv.env_method("queue_episode", self.curriculum.next_episode(), indices=[i])
+            self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
