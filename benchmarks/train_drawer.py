@@ -76,7 +76,7 @@ def _write(rows: list[dict], command: str, args: argparse.Namespace) -> None:
     text = (f"# Proof: task 1, open the bottom drawer (`{DRAWER}`)\n\n"
             f"Command: `{command}`\n\n"
             f"Machine: {platform.machine()}, {platform.python_version()}, "
-            f"{args.envs} env processes; {args.episodes} chained evaluation episodes per method "
+            f"{args.envs} envs; {args.episodes} chained evaluation episodes per method "
             "(LIBERO's 50 init states, then seeded arm-noise starts).\n\n"
             f"Plan: `{args.plan}`.\n\n"
             f"{table}\n\n![learning curves]({stem}_learning_curves.png)\n")

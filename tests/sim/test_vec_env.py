@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
+from functools import partial
 
 import gymnasium as gym
 import numpy as np
@@ -129,3 +131,85 @@ def test_sb3_ppo_trains_on_it(venv) -> None:
     model = PPO("MlpPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, device="cpu", seed=0)
     model.learn(total_timesteps=16)
     assert model.num_timesteps >= 16
+
+
+class RecordingEnv(CountingEnv):
+    """Remembers the tags queued on it; observation = (steps, last tag)."""
+
+    def __init__(self, offset: float = 0.0):
+        self.offset = offset
+        self.tag = 0.0
+
+    def set_tag(self, tag: float) -> None:
+        self.tag = tag
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        obs[1] = self.tag + self.offset
+        return obs, reward, terminated, truncated, info
+
+
+def _recording_fns(n: int) -> list:
+    return [partial(RecordingEnv, float(10 * i)) for i in range(n)]
+
+
+@pytest.mark.parametrize("envs_per_worker", [1, 2, 3, 5])
+def test_envs_per_worker_routes_steps_and_calls_to_the_right_env(envs_per_worker: int) -> None:
+    venv = LiberoVecEnv(_recording_fns(5), envs_per_worker=envs_per_worker, start_method="fork")
+    try:
+        assert venv.n_workers == -(-5 // envs_per_worker)
+        venv.reset()
+        assert venv.get_attr("offset") == [0.0, 10.0, 20.0, 30.0, 40.0]
+        assert venv.get_attr("offset", indices=[4, 1]) == [40.0, 10.0]
+        venv.env_method("set_tag", 1.0, indices=[3])
+        obs, rewards, dones, _ = venv.step(np.zeros((5, 7), np.float32))
+        np.testing.assert_array_equal(obs[:, 1], [0.0, 10.0, 20.0, 31.0, 40.0])
+        np.testing.assert_array_equal(rewards, 1.0)
+        assert not dones.any()
+    finally:
+        venv.close()
+
+
+def test_queued_calls_run_before_the_next_step_in_order() -> None:
+    venv = LiberoVecEnv(_recording_fns(4), envs_per_worker=2, start_method="fork")
+    try:
+        venv.reset()
+        venv.queue_env_method("set_tag", 1.0, indices=[0, 3])
+        venv.queue_env_method("set_tag", 2.0, indices=[3])  # later call wins
+        obs, _, _, _ = venv.step(np.zeros((4, 7), np.float32))
+        np.testing.assert_array_equal(obs[:, 1], [1.0, 10.0, 20.0, 32.0])
+        venv.queue_env_method("set_tag", 5.0, indices=[1])
+        assert venv.get_attr("tag") == [1.0, 5.0, 0.0, 2.0]  # flushed before a call too
+    finally:
+        venv.close()
+
+
+def test_busy_seconds_count_each_envs_stepping() -> None:
+    venv = LiberoVecEnv([SleepyEnv, SleepyEnv, SleepyEnv], envs_per_worker=2, start_method="fork")
+    try:
+        venv.reset()
+        for _ in range(2):
+            venv.step(np.zeros((3, 7), np.float32))
+        busy = venv.busy_seconds()
+    finally:
+        venv.close()
+    assert busy.shape == (3,) and np.all(busy >= 0.1) and np.all(busy < 0.5), busy
+
+
+def test_a_killed_worker_raises_an_error_that_names_it() -> None:
+    venv = LiberoVecEnv(_recording_fns(4), envs_per_worker=2, start_method="fork")
+    try:
+        venv.reset()
+        os.kill(venv.pids[1], signal.SIGKILL)
+        with pytest.raises(WorkerError, match=r"env worker 1 \(pid \d+, envs 2\.\.3\) died with "
+                                              r"exit code -9"):
+            for _ in range(3):  # the first step may be sent before the kernel closes the pipe
+                venv.step(np.zeros((4, 7), np.float32))
+    finally:
+        venv.close()  # closes the surviving worker without hanging
+    assert venv.closed and not any(p.is_alive() for p in venv._processes)
+
+
+def test_invalid_envs_per_worker_is_refused() -> None:
+    with pytest.raises(ValueError, match="envs_per_worker must be >= 1"):
+        LiberoVecEnv(_recording_fns(2), envs_per_worker=0)

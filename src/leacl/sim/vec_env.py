@@ -439,11 +439,18 @@ class LiberoVecEnv(VecEnv):
             raise self._died(w) from exc
 
     def _died(self, w: int) -> WorkerError:
+        """The error for dead worker ``w``; stops the other workers (their replies are out of
+        step now) and frees the buffers, so the vector env is closed."""
         process = self._processes[w]
         process.join(timeout=1)
         last = self._firsts[w + 1] - 1 if w + 1 < len(self._firsts) else len(self._worker_of) - 1
-        return WorkerError(f"env worker {w} (pid {process.pid}, envs {self._firsts[w]}..{last}) "
-                           f"died with exit code {process.exitcode}")
+        error = WorkerError(f"env worker {w} (pid {process.pid}, envs {self._firsts[w]}..{last}) "
+                            f"died with exit code {process.exitcode}")
+        self.waiting = False
+        self._terminate()
+        if hasattr(self, "_buffers"):
+            self._buffers.release()
+        return error
 
 
 def _split(message: bytes) -> tuple[bytes, bytes]:

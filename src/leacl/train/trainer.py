@@ -116,10 +116,22 @@ class CurriculumCallback(BaseCallback):
         self._stop = False
         self._t0 = time.perf_counter()
         self._steps0 = 0
+        self._times = {"rollout": 0.0, "update": 0.0, "checks": 0.0}
+        self._mark: tuple[str, float] | None = None
+
+    def _lap(self, phase: str | None) -> None:
+        """Charge the time since the last mark to the phase that was running, start ``phase``."""
+        now = time.perf_counter()
+        if self._mark is not None:
+            self._times[self._mark[0]] += now - self._mark[1]
+        self._mark = (phase, now) if phase is not None else None
 
     def _on_training_start(self) -> None:
         self._last_ckpt = self.num_timesteps
         self._steps0 = self.num_timesteps
+
+    def _on_rollout_start(self) -> None:
+        self._lap("rollout")  # the time since the last rollout ended was SB3's PPO update
 
     def _on_step(self) -> bool:
         if self._task is not None and self.n_calls % 64 == 0:
@@ -128,6 +140,7 @@ class CurriculumCallback(BaseCallback):
         return not self._stop
 
     def _on_rollout_end(self) -> None:
+        self._lap("checks")
         cur = self.curriculum
         for key, value in cur.metrics().items():
             self.logger.record(key, value)
@@ -141,6 +154,10 @@ class CurriculumCallback(BaseCallback):
             self._maybe_advance()
         if cur.finished:
             self._stop = True
+        self._lap("update")
+        for phase, seconds in self._times.items():
+            self.logger.record(f"time/{phase}_s", seconds)
+            self.history[-1][f"time/{phase}_s"] = seconds
         if self.num_timesteps - self._last_ckpt >= self.config.checkpoint_every or self._stop:
             self.checkpoint()
 
