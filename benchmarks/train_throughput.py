@@ -245,8 +245,10 @@ _PARTS = ("env stepping", "waiting on workers", "policy forward", "rollout bookk
 def _row(r: dict[str, Any]) -> str:
     wall = r["wall_s"]
     parts = " | ".join(f"{r['parts'][p] / wall:.0%}" for p in _PARTS)
+    ceiling = r["c"] * wall / r["parts"]["env stepping"]  # (d): workers stepping, never waiting
     return (f"| {r['envs']} | {r['envs_per_worker']} | {r['a']:,.0f} | {r['b']:,.0f} | "
-            f"{r['c']:,.0f} | **{r['c'] / r['b']:.0%}** | {parts} |")
+            f"{r['c']:,.0f} | **{r['c'] / r['b']:.0%}** | {ceiling:,.0f} | "
+            f"{r['c'] / ceiling:.0%} | {parts} |")
 
 
 def _write(rows: list[dict[str, Any]], command: str, args: argparse.Namespace,
@@ -254,13 +256,17 @@ def _write(rows: list[dict[str, Any]], command: str, args: argparse.Namespace,
     RESULTS.mkdir(parents=True, exist_ok=True)
     stem = "train_throughput" + (f"_{args.tag}" if args.tag else "")
     header = ("| envs | envs/worker | (a) 1 env random | (b) vec env random | (c) training | "
-              "c/b | " + " | ".join(_PARTS) + " |\n|" + "---|" * (6 + len(_PARTS)))
+              "c/b | (d) training physics | c/d | " + " | ".join(_PARTS) + " |\n|"
+              + "---|" * (8 + len(_PARTS)))
     text = (f"# Training throughput (env steps/s)\n\nCommand: `{command}`\n\n"
             f"Machine: {platform.machine()}, {cores} cores, Python {platform.python_version()}; "
             f"plan `{args.plan}`; (c) measured over >= {args.steps:,} env steps after the first "
-            "rollout. Columns after c/b: share of (c)'s wall time. *env stepping* is the "
-            "workers' measured busy time (step + auto-reset) per worker; *waiting on workers* "
-            "the rest of the time the trainer waited for a step (messages, uneven workers).\n\n"
+            "rollout. (d): the rate the training workers would step at if they never waited "
+            "(env steps over their measured busy time per worker: the policy's actions, the "
+            "curriculum's resets). Columns after c/d: share of (c)'s wall time. *env stepping* "
+            "is the workers' measured busy time (step + auto-reset) per worker; *waiting on "
+            "workers* the rest of the time the trainer waited for a step (messages, uneven "
+            "workers).\n\n"
             f"{header}\n" + "\n".join(_row(r) for r in rows) + "\n")
     (RESULTS / f"{stem}.md").write_text(text, encoding="utf-8")
     (RESULTS / f"{stem}.json").write_text(json.dumps(

@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -115,3 +116,67 @@ def test_sigkill_then_resume_continues_from_the_checkpoint(hard_plan, tmp_path):
     history = json.loads((run / "history.json").read_text())
     resumed = [h["steps"] for h in history if h["steps"] > saved_steps]
     assert resumed and resumed[0] == saved_steps + 64  # first rollout after the checkpoint
+
+
+def test_a_killed_env_worker_ends_training_with_a_clear_error_and_the_run_resumes(
+        hard_plan, tmp_path, monkeypatch):
+    from leacl.sim.vec_env import WorkerError
+    from leacl.train import trainer as trainer_module
+
+    run = tmp_path / "run"
+    venvs = []
+    make = trainer_module.make_vec_env
+
+    def keep(*args, **kwargs):
+        venvs.append(make(*args, **kwargs))
+        return venvs[-1]
+
+    monkeypatch.setattr(trainer_module, "make_vec_env", keep)
+
+    def kill_after_a_checkpoint() -> None:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline:
+            ckpt = latest_checkpoint(run)
+            if venvs and ckpt is not None and read_checkpoint(ckpt)[2]["steps"] >= 256:
+                os.kill(venvs[0].pids[1], signal.SIGKILL)
+                return
+            time.sleep(0.2)
+
+    killer = threading.Thread(target=kill_after_a_checkpoint, daemon=True)
+    killer.start()
+    config = small_config(hard_plan, run, steps=50_000, envs=4, envs_per_worker=2)
+    with pytest.raises(WorkerError, match=r"env worker 1 \(pid \d+, envs 2\.\.3\) died"):
+        train(config, show_progress=False)
+    killer.join()
+    saved = read_checkpoint(latest_checkpoint(run))[2]["steps"]
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cfg["steps"] = saved + 512
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    monkeypatch.setattr(trainer_module, "make_vec_env", make)
+    result = train(TrainConfig.load(run / "config.yaml"), resume=True, show_progress=False)
+    assert saved + 512 <= result.steps <= saved + 512 + 4 * 64
+
+
+def test_env_counts_are_checked_before_anything_is_built(easy_plan, tmp_path):
+    with pytest.raises(ValueError, match="envs must be >= 1"):
+        small_config(easy_plan, tmp_path / "a", envs=0)
+    with pytest.raises(ValueError, match="envs_per_worker must be >= 1"):
+        small_config(easy_plan, tmp_path / "a", envs_per_worker=-2)
+    start = time.monotonic()
+    with pytest.raises(ValueError, match=r"needs ~[\d.]+ GB .* at most \d+ envs fit"):
+        train(small_config(easy_plan, tmp_path / "b", envs=100_000), show_progress=False)
+    assert time.monotonic() - start < 5  # no scene was built
+    assert not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("bad", [["--envs", "0"], ["--envs", "-3"], ["--envs", "100000"],
+                                 ["--envs-per-worker", "0"]])
+def test_cli_refuses_bad_env_counts_in_one_line(easy_plan, tmp_path, bad):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "leacl", "train", str(easy_plan), "--out",
+                           str(out), "--steps", "64", *bad], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert (proc.stdout + proc.stderr).strip().startswith("error:")
+    assert not out.exists()

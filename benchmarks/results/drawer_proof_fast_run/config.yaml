@@ -1,5 +1,5 @@
 plan: libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl
-out: /tmp/runs/fast/leacl-s0
+out: /tmp/runs/fast2/leacl-s0
 method: leacl
 teacher: ladder-adr
 teacher_hp: {}

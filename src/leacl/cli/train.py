@@ -15,6 +15,7 @@ from rich.table import Table
 from leacl.train.config import METHODS, TrainConfig
 
 console = Console()
+errors = Console(stderr=True, soft_wrap=True)
 
 
 def train(
@@ -104,7 +105,10 @@ def run(
         config = TrainConfig(plan=str(plan_ref), out=str(out), steps=steps, seed=seed, envs=envs)
         result = run_training(config, console=console)
     _print_stages(result.stages, f"trained {result.steps:,} steps in {result.wall_s:.0f} s")
-    _print_eval(evaluate_run(out, episodes, seed=seed))
+    evaluation = evaluate_run(out, episodes, seed=seed)
+    _print_eval(evaluation)
+    console.print(f"wrote {out}/ (policy: final/model.zip, evaluation: "
+                  f"eval_seed{seed}_n{episodes}.json, TensorBoard: tensorboard/)")
 
 
 @contextmanager
@@ -116,7 +120,7 @@ def _user_errors() -> Iterator[None]:
     try:
         yield
     except (ValueError, FileExistsError, FileNotFoundError, WorkerError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        errors.print(f"[red]error:[/red] {exc}", highlight=False)
         raise typer.Exit(1) from None
 
 

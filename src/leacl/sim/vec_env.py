@@ -101,13 +101,15 @@ class _Buffers:
         self._views()
 
     def release(self) -> None:
-        """Drop the views and the mappings; the creating process also frees the memory."""
+        """Drop the views and the mappings; the creating process also frees the memory. A second
+        call does nothing."""
         for name in self._FIELDS:
             setattr(self, name, None)
         for shm in self._shm.values():
             shm.close()
             if self._owner:
                 shm.unlink()
+        self._shm = {}
 
 
 def _worker(conn: Any, first: int, env_fns: CloudpickleWrapper) -> None:
