@@ -51,7 +51,7 @@ def main() -> None:
         wall = time.perf_counter() - start
         ev = evaluate_run(run_dir, args.episodes, seed=args.seed)
         rows.append({"method": method, "success": ev.success_rate, "ci95": ev.ci95,
-                     "reach": dict(zip(ev.stage_names, ev.stage_reach_rate)),
+                     "reach": dict(zip(ev.stage_names, ev.stage_reach_rate, strict=True)),
                      "env_steps": result.steps, "wall_s": wall, "seed": args.seed,
                      "stages": result.stages, "run_dir": str(run_dir)})
         print(_row(rows[-1]), flush=True)
@@ -101,7 +101,7 @@ def _plot(rows: list[dict], path: Path) -> None:
         names = sorted({k for h in history for k in h if k.startswith("success/")})
         for name in names:
             pts = [(h["steps"], h[name]) for h in history if name in h]
-            ax.plot(*zip(*pts), label=f"{r['method']}: {name.split('/', 1)[1]}")
+            ax.plot(*zip(*pts, strict=True), label=f"{r['method']}: {name.split('/', 1)[1]}")
     ax.set_xlabel("env steps")
     ax.set_ylabel("training success (last 100 episodes)")
     ax.set_ylim(-0.02, 1.02)

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from leacl.plan import load_plan
+from leacl.plan import load_plan, resolve_plan
 from leacl.train import trainer as trainer_module
 from leacl.train.config import TrainConfig
 from leacl.train.vec import CurriculumVecEnv
@@ -56,7 +56,7 @@ def random_rate(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int) ->
     from leacl.sim.env import LiberoEnv
     from leacl.sim.vec_env import make_libero_vec_env
 
-    plan = load_plan(trainer_module.resolve_plan(plan_ref))
+    plan = load_plan(resolve_plan(plan_ref))
     horizon = max(s.spec.horizon for s in plan.subtasks)
     rng = np.random.default_rng(0)
     lockstep = max(steps // n_envs, 1)
@@ -114,6 +114,7 @@ def training_split(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int,
     """Train for the first rollout plus >= `steps` env steps; time the window after the first
     rollout by component (the patches below only measure, they change no computation)."""
     from stable_baselines3 import PPO
+
     from leacl.train.chain import ChainedEvaluator
 
     timer = _Timer()
@@ -221,7 +222,13 @@ def main() -> None:
     parser.add_argument("--plan", default=DRAWER)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--tag", default="", help="suffix for the result file")
+    parser.add_argument("--render", type=Path, default=None,
+                        help="rewrite the table of a results .json (no measuring)")
     args = parser.parse_args()
+    if args.render is not None:
+        saved = json.loads(args.render.read_text(encoding="utf-8"))
+        _write(saved["rows"], saved["command"], args, saved["cores"])
+        return
     cores = os.cpu_count() or 1
     rows = []
     single = random_rate(args.plan, 1, 1, args.random_steps)

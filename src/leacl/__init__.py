@@ -1,7 +1,9 @@
-"""leacl: LLM-enhanced automatic curriculum learning for LIBERO manipulation tasks."""
+"""leacl: LLM-enhanced automatic curriculum learning for LIBERO manipulation tasks.
+
+Importing ``leacl`` (or its numpy-only stages ``leacl.spec``, ``leacl.plan``, ``leacl.teachers``,
+``leacl.author``) loads no simulator, Gymnasium or torch. The Gymnasium env ``leacl/LIBERO-v0``
+is registered when :mod:`leacl.sim.env` is imported, e.g. by
+``gymnasium.make("leacl.sim.env:leacl/LIBERO-v0", bddl=...)``.
+"""
 
 __version__ = "0.1.0"
-
-from leacl.sim import register_envs as _register_envs  # noqa: E402  (cheap: no simulator import)
-
-_register_envs()

@@ -13,7 +13,7 @@ import threading
 from collections import deque
 from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from typing import Any, Union
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -40,10 +40,10 @@ class Delay:
     """Wait `seconds` (longer than the client's timeout) before answering with `then`."""
 
     seconds: float
-    then: "Entry" = field(default_factory=lambda: Reply("{}"))
+    then: Entry = field(default_factory=lambda: Reply("{}"))
 
 
-Entry = Union[dict, Reply, Status, Delay]
+Entry = dict | Reply | Status | Delay
 """A dict is returned as the assistant's content, serialised as JSON."""
 
 
@@ -99,7 +99,7 @@ class ScriptedOpenAIServer:
     def remaining(self) -> int:
         return len(self._script)
 
-    def start(self) -> "ScriptedOpenAIServer":
+    def start(self) -> ScriptedOpenAIServer:
         self._thread.start()
         return self
 
@@ -109,7 +109,7 @@ class ScriptedOpenAIServer:
         self._httpd.server_close()
         self._thread.join(timeout=5)
 
-    def __enter__(self) -> "ScriptedOpenAIServer":
+    def __enter__(self) -> ScriptedOpenAIServer:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -8,7 +8,8 @@ from leacl.sim.scene import Scene
 
 
 def neutralise_stock(scene: Scene, flat: np.ndarray) -> None:
-    """Put stock LIBERO in the same start state as a leacl soft reset (reference/libero.md §4).
+    """Put stock LIBERO in the same start state as a leacl soft reset (docs/simulator.md,
+    "Fidelity guarantees").
 
     ``set_init_state`` alone leaves the controller's cached pose from before the restore and the
     gripper's integrated command from the previous episode; force an update, reset the goal to

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import leacl  # noqa: F401  (registers leacl/LIBERO-v0)
+import leacl.sim.env  # noqa: F401  (registers leacl/LIBERO-v0)
 from leacl.sim import ENV_ID
 from leacl.sim.env import LiberoEnv
 

@@ -13,8 +13,9 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
-from typing import Any, Iterator
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -167,7 +168,7 @@ def _target_point(ctx: Ctx, target: str, rng: np.random.Generator,
 
 
 def _set_joints(ctx: Ctx, rng: np.random.Generator) -> None:
-    for (adr, exact), (lo, hi) in zip(ctx.joints, ctx.joint_ranges):
+    for (adr, exact), (lo, hi) in zip(ctx.joints, ctx.joint_ranges, strict=False):
         u = rng.random()
         if u < 0.3:
             ctx.data.qpos[adr] = rng.choice(exact)

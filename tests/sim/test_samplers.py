@@ -2,12 +2,12 @@
 
 Each sample is judged twice: by the predicate evaluator the env uses for goals
 (`leacl.sim.predicates.compile_formula`) and by an independent check written here from
-reference/libero_plus.md §2b (joint thresholds, eef distance, box containment, contact).
+docs/task-language.md, Semantics (joint thresholds, eef distance, box containment, contact).
 """
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 import mujoco
 import numpy as np

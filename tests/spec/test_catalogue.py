@@ -13,7 +13,8 @@ from leacl.spec.catalogue import catalogue, normalize
 BENCHMARK_GOALS = {
     "open the bottom drawer of the cabinet":
         "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl",
-    "put the white bowl on the plate": "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl",
+    "put the white bowl on the plate":
+        "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl",
     "pick up the ketchup and put it in the basket":
         "libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl",
     "turn on the stove and put the moka pot on it":

@@ -55,7 +55,8 @@ def test_mutated_libero_files(drawer_text, data):
             text = text[:pos]
         else:
             words = text.split(" ")
-            i, j = data.draw(st.integers(0, len(words) - 1)), data.draw(st.integers(0, len(words) - 1))
+            last = len(words) - 1
+            i, j = data.draw(st.integers(0, last)), data.draw(st.integers(0, last))
             words[i], words[j] = words[j], words[i]
             text = " ".join(words)
     result = parse(text)
@@ -90,7 +91,8 @@ def test_formula_print_parse_round_trip(formula):
     assert again == formula
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=200, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(goal=formulas)
 def test_validator_is_total_on_random_goals(drawer_text, goal):
     problem = parse(drawer_text).unwrap().with_goal(goal)

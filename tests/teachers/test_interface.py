@@ -7,8 +7,16 @@ import json
 import numpy as np
 import pytest
 
-from leacl.teachers import (Dim, MissingRequirementError, StateError, TaskIdError, TaskSpace,
-                            available, make, teacher_class)
+from leacl.teachers import (
+    Dim,
+    MissingRequirementError,
+    StateError,
+    TaskIdError,
+    TaskSpace,
+    available,
+    make,
+    teacher_class,
+)
 
 from .teacher_toys import toy_space
 

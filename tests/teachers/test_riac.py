@@ -30,7 +30,7 @@ def test_vectorised_alp_matches_the_region_formula() -> None:
     perfs = rng.random(151)
     members = rng.random((40, 151)) < rng.random((40, 1))
     batch = _alp_batch(members, perfs, 150)
-    for mask, value in zip(members, batch):
+    for mask, value in zip(members, batch, strict=False):
         assert value == pytest.approx(region_with(list(perfs[mask])).update_alp(150), abs=1e-12)
 
 

@@ -112,7 +112,7 @@ def test_plain_data_round_trip() -> None:
 def test_space_decoder_matches_dimension_decoders(unit: list[float]) -> None:
     space = mixed_space()
     assert space.from_unit(np.array(unit)) == {d.name: d.from_unit(u)
-                                               for d, u in zip(space.dims, unit)}
+                                               for d, u in zip(space.dims, unit, strict=False)}
 
 
 @given(st.floats(-5.0, 5.0), st.sampled_from(["low", "high", None]))

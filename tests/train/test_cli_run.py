@@ -1,11 +1,14 @@
-"""`leacl run` picks its plan source and says which it used."""
+"""`leacl run`'s pipeline picks its plan source and says which it used; settings from the CLI."""
 
 from __future__ import annotations
 
-import pytest
-import typer
+import subprocess
+import sys
 
-from leacl.cli.train import _plan_for
+import pytest
+
+from leacl.pipeline import PipelineError, choose_plan, find_scene, run_goal
+from leacl.train.config import TrainConfig, parse_settings
 
 DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
 BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
@@ -18,15 +21,60 @@ def no_endpoint(monkeypatch):
 
 
 def test_auto_without_endpoint_takes_the_team_plan(no_endpoint, tmp_path):
-    path, used = _plan_for("open the bottom drawer of the cabinet", DRAWER, tmp_path, "auto")
+    path, used = choose_plan("open the bottom drawer of the cabinet", DRAWER, tmp_path, "auto")
     assert used == "team" and path.name == "drawer.yaml"
 
 
 def test_llm_author_needs_an_endpoint(no_endpoint, tmp_path):
-    with pytest.raises(typer.BadParameter, match="LEACL_LLM_BASE_URL"):
-        _plan_for("open the bottom drawer of the cabinet", DRAWER, tmp_path, "llm")
+    with pytest.raises(PipelineError, match="LEACL_LLM_BASE_URL"):
+        choose_plan("open the bottom drawer of the cabinet", DRAWER, tmp_path, "llm")
 
 
 def test_no_team_plan_and_no_endpoint_says_how_to_fix(no_endpoint, tmp_path):
-    with pytest.raises(typer.BadParameter, match="no team-written plan"):
-        _plan_for("put the white bowl on the plate", BOWL, tmp_path, "auto")
+    with pytest.raises(PipelineError, match="no team-written plan"):
+        choose_plan("put the white bowl on the plate", BOWL, tmp_path, "auto")
+
+
+def test_unknown_author_and_goal_are_refused(tmp_path):
+    with pytest.raises(PipelineError, match="author must be one of"):
+        choose_plan("open the bottom drawer of the cabinet", DRAWER, tmp_path, "robot")
+    with pytest.raises(PipelineError, match="no LIBERO task matches"):
+        find_scene("juggle three flaming torches")
+    with pytest.raises(PipelineError, match="episodes must be >= 1"):
+        run_goal("open the bottom drawer of the cabinet", out=tmp_path / "r", episodes=0)
+    assert not (tmp_path / "r").exists()
+
+
+def test_every_training_setting_is_reachable_with_set():
+    names = [f for f in TrainConfig.__dataclass_fields__ if f not in ("plan", "out")]
+    values = {"method": "sparse", "teacher": "alp-gmm", "teacher_hp": {"fit_rate": 100},
+              "net_arch": [64, 64], "device": "cpu", "envs_per_worker": 3, "eval_workers": "null"}
+    defaults = TrainConfig(plan="p", out="o")
+    items = [f"{n}={values.get(n, 0.5 if isinstance(getattr(defaults, n), float) else 7)}"
+             for n in names]
+    parsed = parse_settings(items)
+    config = TrainConfig.from_overrides(plan="p", out="o", **parsed)
+    assert set(parsed) == set(names) and config.net_arch == [64, 64] and config.steps == 7
+    assert config.replay_fraction == 0.5 and config.teacher_hp == {"fit_rate": 100}
+
+
+@pytest.mark.parametrize("item, message", [
+    ("colour=blue", "unknown setting 'colour'"),
+    ("steps=many", "setting steps takes int"),
+    ("learning_rate=yes", "setting learning_rate takes float"),
+    ("steps", "write KEY=VALUE"),
+    ("net_arch=[1, 2", "not valid YAML"),
+])
+def test_bad_settings_are_named(item, message):
+    with pytest.raises(ValueError, match=message):
+        parse_settings([item])
+
+
+def test_cli_reports_a_bad_setting_in_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "leacl", "train", DRAWER, "--out",
+                           str(tmp_path / "run"), "--set", "replay_fraction=2"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        "error: replay_fraction must be in [0, 1), got 2.0"]
+    assert not (tmp_path / "run").exists()

@@ -38,7 +38,7 @@ from leacl.author.schemas import (
     SPEC_SCHEMA_NAME,
 )
 from leacl.plan.plan import PLAN_VERSION, Plan, PlanError, plan_from_dict
-from leacl.sim.scene import CONTROL_FREQ
+from leacl.plan.schema import CONTROL_FREQ
 from leacl.spec.catalogue import catalogue
 from leacl.spec.diagnostics import Diagnostic, Severity
 from leacl.spec.model import Atom, Formula, Problem, Variable, atoms, substitute, variables

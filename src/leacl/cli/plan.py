@@ -13,6 +13,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from leacl.cli.errors import fail
+
 _NO_ENDPOINT = (
     "no LLM endpoint configured. Set LEACL_LLM_BASE_URL (e.g. https://api.openai.com/v1 or "
     "http://localhost:11434/v1) and LEACL_LLM_MODEL (e.g. gpt-4o-mini), or pass --llm-base-url "
@@ -23,7 +25,8 @@ _NO_ENDPOINT = (
 
 
 def plan(
-    goal: str = typer.Argument(..., help='The target task, e.g. "put the white bowl on the plate".'),
+    goal: str = typer.Argument(..., help='The target task, e.g. "put the white bowl on the '
+                               'plate".'),
     scene: str = typer.Option(None, "--scene", help="Catalogue key (suite/file.bddl) or BDDL "
                               "path of the scene; default: the catalogue's match for GOAL."),
     out: Path = typer.Option(Path("plan.yaml"), "--out", "-o", help="Plan file to write; the "
@@ -38,31 +41,27 @@ def plan(
     """Decompose GOAL with an LLM into subtasks, specs and difficulty ladders; write a plan."""
     from leacl.author.llm import LLMClient, LLMConfig, LLMConfigError, LLMError
     from leacl.author.llm_author import AuthoringError, author_plan
+    from leacl.pipeline import PipelineError, find_scene
     from leacl.plan import save_plan
-    from leacl.spec.catalogue import catalogue
 
     if scene is None:
-        match = catalogue().lookup(goal)
-        if match is None:
-            typer.echo(f"error: no LIBERO task matches {goal!r}; pass --scene, see "
-                       f"`leacl tasks --search {goal!r}`", err=True)
-            raise typer.Exit(2)
-        scene = match.entry.key
+        try:
+            scene, _ = find_scene(goal)
+        except PipelineError as err:
+            fail(f"{err} (--scene)", code=2)
     try:
         config = LLMConfig.from_env(base_url=llm_base_url, model=model, cache_mode=cache_mode)
         if not config.model or (config.cache_mode != "replay" and not config.is_configured):
             raise LLMConfigError(_NO_ENDPOINT)
         client = LLMClient(config, call_log=out.with_suffix(".llm_calls.jsonl"))
     except LLMConfigError as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from err
+        fail(str(err), code=2)
     transcript = out.with_suffix(".transcript.md")
     with client:
         try:
             result = author_plan(goal, scene, client, rounds=rounds, transcript_path=transcript)
         except (AuthoringError, LLMError) as err:
-            typer.echo(f"error: {err}\ntranscript: {transcript}", err=True)
-            raise typer.Exit(1) from err
+            fail(f"{err} (transcript: {transcript})")
     save_plan(result, out)
     table = Table(title=f"{len(result.subtasks)} subtasks for {goal!r} ({result.spec.target.bddl})")
     for column in ("#", "name", "goal", "params", "rungs"):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from typing import Optional
 
 import typer
 
@@ -12,7 +11,7 @@ app = typer.Typer(help="Fast LIBERO simulator tools.", no_args_is_help=True)
 
 @app.command("bench")
 def bench(
-    scene: Optional[list[str]] = typer.Option(  # noqa: UP007 (typer needs Optional here)
+    scene: list[str] | None = typer.Option(  # noqa: UP007 (typer needs Optional here)
         None, "--scene", help="Benchmark key (drawer, bowl, ketchup, moka, mug) or BDDL path; "
         "repeat for several. Default: all five."),
     steps: int = typer.Option(300, "--steps", help="Env steps per timing round."),

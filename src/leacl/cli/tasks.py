@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import typer
 from rich.console import Console
@@ -23,6 +24,7 @@ def tasks(
     if suite is not None and suite not in cat.suites:
         raise typer.BadParameter(f"unknown suite {suite!r}; known: {', '.join(cat.suites)}",
                                  param_hint="--suite")
+    rows: list[tuple[Any, float | None]]
     if search:
         rows = [(m.entry, m.score) for m in cat.search(search, suite=suite, limit=limit)]
     else:

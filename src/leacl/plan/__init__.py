@@ -15,6 +15,7 @@ from leacl.plan.plan import (
     instantiate,
     load_plan,
     plan_from_dict,
+    resolve_plan,
     save_plan,
 )
 
@@ -28,5 +29,6 @@ __all__ = [
     "instantiate",
     "load_plan",
     "plan_from_dict",
+    "resolve_plan",
     "save_plan",
 ]

@@ -9,10 +9,11 @@ task-language validator against the target scene, so a plan that loads can be tr
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 from pydantic import ValidationError
@@ -257,6 +258,17 @@ def dump_plan(plan: Plan | PlanSpec) -> str:
 
 def save_plan(plan: Plan | PlanSpec, path: str | Path) -> Path:
     return atomic_write_text(path, dump_plan(plan))
+
+
+def resolve_plan(ref: str) -> Path:
+    """A plan file path, or the built-in plan for a catalogue key (`suite/file.bddl`)."""
+    path = Path(ref)
+    if path.is_file():
+        return path
+    builtin = builtin_plan_for(ref)
+    if builtin is None:
+        raise FileNotFoundError(f"no plan file {ref!r} and no built-in plan for that task")
+    return builtin
 
 
 def builtin_plan_for(key: str) -> Path | None:

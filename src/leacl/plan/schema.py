@@ -27,13 +27,18 @@ class ParamSpec(_Strict):
     doc: str = ""
 
 
+CONTROL_FREQ = 20
+"""Policy steps per second in every LIBERO scene (robosuite 1.4's default, kept by LIBERO): a
+subtask's ``horizon`` counts these steps."""
+
+
 class SubtaskSpec(_Strict):
     name: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
     text: str
     goal: str = Field(description="goal formula in the task language; may hold ?slots")
     init: list[str] = Field(default_factory=list, description="init literals; may hold ?slots")
     start: Literal["reset", "previous"] = "reset"
-    horizon: int = Field(gt=0, le=10_000)
+    horizon: int = Field(gt=0, le=10_000, description=f"policy steps at {CONTROL_FREQ} Hz")
     params: list[ParamSpec] = Field(default_factory=list)
     ladder: list[dict[str, float]] = Field(
         default_factory=list, description="parameter vectors ordered easiest to the target")

@@ -1,7 +1,8 @@
 """Fast LIBERO simulation: scene built once, fused OSC stepping, soft resets, Gymnasium env.
 
 Importing this package is cheap (no MuJoCo, no LIBERO); :func:`register_envs` registers
-``leacl/LIBERO-v0`` with a string entry point so the simulator loads only on ``gymnasium.make``.
+``leacl/LIBERO-v0`` with a string entry point, and :mod:`leacl.sim.env` calls it when imported,
+so ``gymnasium.make("leacl.sim.env:leacl/LIBERO-v0", ...)`` works without any other import.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -30,7 +31,7 @@ class BenchConfig:
     scenes: tuple[str, ...] = tuple(BENCHMARK_SCENES)
     """Benchmark keys (``drawer`` …) or BDDL paths."""
     steps: int = 300
-    """Env steps per timing round (actions uniform in ±0.5, as in reference/libero.md §3)."""
+    """Env steps per timing round (actions uniform in ±0.5; docs/simulator.md, Benchmark)."""
     rounds: int = 5
     """Alternating rounds per measurement; the best is reported."""
     resets: int = 30
@@ -91,7 +92,7 @@ class BenchResult:
     vec: VecResult | None = None
 
     def to_dict(self) -> dict:
-        out = {"config": asdict(self.config), "scenes": [], "vec": None}
+        out: dict[str, Any] = {"config": asdict(self.config), "scenes": [], "vec": None}
         for r in self.scenes:
             out["scenes"].append({**asdict(r), "speedup": r.speedup,
                                   "ceiling_fraction": r.ceiling_fraction})
@@ -100,7 +101,7 @@ class BenchResult:
         return out
 
 
-def _rates(n: int, fn: Callable[[], None]) -> tuple[float, float]:
+def _rates(n: int, fn: Callable[[], object]) -> tuple[float, float]:
     """(calls per CPU second, calls per wall second) of ``n`` calls."""
     cpu, wall = time.process_time(), time.perf_counter()
     for _ in range(n):
@@ -108,7 +109,7 @@ def _rates(n: int, fn: Callable[[], None]) -> tuple[float, float]:
     return n / (time.process_time() - cpu), n / (time.perf_counter() - wall)
 
 
-def _wall_rate(n: int, fn: Callable[[], None]) -> float:
+def _wall_rate(n: int, fn: Callable[[], object]) -> float:
     return _rates(n, fn)[1]
 
 

@@ -342,14 +342,14 @@ def _control_step(
     jacr = jacp + 3 * nv * jac.itemsize
     site = idx[_I_SITE]
     for i in range(n_substeps):
-        _mj_step1(model_ptr, data_ptr)
-        _mj_jac_site(model_ptr, data_ptr, jacp, jacr, site)
-        _mj_full_m(model_ptr, data_ptr, full_m.ctypes.data)
+        _mj_step1(model_ptr, data_ptr)  # type: ignore[call-overload]
+        _mj_jac_site(model_ptr, data_ptr, jacp, jacr, site)  # type: ignore[call-overload]
+        _mj_full_m(model_ptr, data_ptr, full_m.ctypes.data)  # type: ignore[call-overload]
         _osc_substep(i == 0, action, jac, full_m, qpos, qvel, qfrc_bias, site_xpos, site_xmat,
                      ctrl, state, params, idx)
         if ctrl_log.shape[0] > 0:
             ctrl_log[i, :] = ctrl
-        _mj_step2(model_ptr, data_ptr)
+        _mj_step2(model_ptr, data_ptr)  # type: ignore[call-overload]
 
 
 @dataclass(frozen=True)

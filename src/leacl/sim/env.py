@@ -17,7 +17,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from leacl.sim import state
+from leacl.sim import register_envs, state
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
 from leacl.spec.instance import Instance
@@ -105,7 +105,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         options = dict(options or {})
         unknown = set(options) - RESET_OPTIONS
         if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
+            raise ValueError(f"unknown reset options {sorted(unknown)}; "
+                             f"known: {sorted(RESET_OPTIONS)}")
         self.goal_fn = options.get("goal_fn") or self.default_goal_fn
         flat = options.get("sim_state")
         if flat is None:
@@ -134,7 +135,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             return obs, 0.0, False, True, {"is_success": False, "sim_unstable": True}
         success = bool(self.goal_fn(self.scene))
         truncated = self._steps >= self.horizon and not success
-        return obs, float(success), success, truncated, {"is_success": success, "sim_unstable": False}
+        info = {"is_success": success, "sim_unstable": False}
+        return obs, float(success), success, truncated, info
 
     def render(self) -> np.ndarray | None:
         """An RGB frame of ``camera`` (only with ``render_mode="rgb_array"``; never per step)."""
@@ -214,3 +216,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.init_states is None or len(self.init_states) == 0:
             return self._build_state
         return self.init_states[int(self.np_random.integers(len(self.init_states)))]
+
+
+register_envs()

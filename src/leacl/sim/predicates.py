@@ -8,13 +8,14 @@ or `mj_step` so positions and contacts are current, as LIBERO's own checks assum
 
 Semantics:
 
-* Atoms without numeric arguments are stock LIBERO (`reference/libero.md` §2), quirks included:
+* Atoms without numeric arguments are stock LIBERO (docs/task-language.md, Semantics), quirks
+  included:
   In uses the root-body origin against the site box ± |R·size| with the floor lowered by 1 cm;
   On(x, region) uses `under()` (R, not Rᵀ) plus contact with the region's owner; Open/Close and
   TurnOn/TurnOff use LIBERO's strict/non-strict comparisons, "any joint" for Open/TurnOn and
   "all joints" for Close/TurnOff, and LIBERO's site→joint mapping (including the parts it
   cannot see, whose regions then have no joint at all).
-* Atoms with a fraction, and every LIBERO+ predicate, follow `reference/libero_plus.md` §2b:
+* Atoms with a fraction, and every LIBERO+ predicate, follow the LIBERO+ code's semantics:
   Open/TurnOn(x, f) compare strictly against f·open-edge + (1−f)·closed-edge, and
   Close/TurnOff(x, f) = not Open/TurnOn(x, 1−f). With f = 1 they differ from the stock
   one-argument forms only exactly on a threshold: a drawer at 0.0 is `(Close x 1)` but not
@@ -31,8 +32,8 @@ is robosuite's `gripper0_*`, the arm `robot0_joint1..7`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import mujoco
 import numpy as np
@@ -151,7 +152,7 @@ def compile_formula(
 # --- formula tree ---------------------------------------------------------------------------
 
 
-def _compile_node(node: Formula, scene: "_Scene", atoms: list[tuple[str, Test]]) -> Test:
+def _compile_node(node: Formula, scene: _Scene, atoms: list[tuple[str, Test]]) -> Test:
     if isinstance(node, Atom):
         test = _compile_atom(node, scene)
         atoms.append((format_formula(node), test))
@@ -179,7 +180,7 @@ def _compile_node(node: Formula, scene: "_Scene", atoms: list[tuple[str, Test]])
     return disjunction
 
 
-def _compile_atom(atom: Atom, scene: "_Scene") -> Test:
+def _compile_atom(atom: Atom, scene: _Scene) -> Test:
     pred = lookup(atom.predicate)
     assert pred is not None  # validated
     binding = bind_arguments(pred, atom.args)
@@ -369,7 +370,8 @@ class _Scene:
                 mask = np.zeros(model.ngeom, dtype=bool)
                 mask[self._require(_GEOM, pad, "finger pad geom")] = True
                 pads.append(mask)
-            self._gripper = (body_geoms(model, bodies), body_geoms(model, bodies, False), *pads)
+            whole, fingers = body_geoms(model, bodies), body_geoms(model, bodies, False)
+            self._gripper = (whole, fingers, pads[0], pads[1])
         return self._gripper
 
     def finger_qpos_adr(self) -> int:

@@ -1,6 +1,6 @@
 """Offscreen RGB frames of a scene for videos and debugging — never on the training hot path.
 
-A frame costs ~60 ms on CPU (vertex-bound kitchen meshes, reference/libero.md §6), i.e. about
+A frame costs ~60 ms on CPU (vertex-bound kitchen meshes; docs/simulator.md, Rendering), about
 80 env steps, so render every k-th step into a separate :class:`FrameRenderer`. The GL backend
 is whatever ``MUJOCO_GL`` selects (``prepare_libero`` defaults it to EGL; OSMesa needs the
 ``libosmesa6`` system package).

@@ -26,8 +26,8 @@ controller resync), so no stale controller goal or gripper command survives.
 from __future__ import annotations
 
 import weakref
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -133,7 +133,7 @@ def realize(scene: Scene, literals: Sequence[Formula], rng: np.random.Generator,
     sampler_for(scene).realize(literals, rng, max_attempts=max_attempts)
 
 
-_SAMPLERS: "weakref.WeakKeyDictionary[Scene, InitSampler]" = weakref.WeakKeyDictionary()
+_SAMPLERS: weakref.WeakKeyDictionary[Scene, InitSampler] = weakref.WeakKeyDictionary()
 
 
 def sampler_for(scene: Scene) -> InitSampler:
@@ -381,7 +381,7 @@ class _JointConstructor(_Constructor):
             mujoco.mj_forward(m, d)
             if self.holds(d) and not self._penetrates(d):
                 return
-            for j, q in zip(chosen, saved):
+            for j, q in zip(chosen, saved, strict=False):
                 d.qpos[j.qpos_adr] = q
         mujoco.mj_forward(m, d)
         raise ConstructionError(self.text, "no sampled joint value kept the moved part out of "
@@ -523,7 +523,7 @@ def _turned(start_rot: np.ndarray, approach: np.ndarray, at_place: np.ndarray,
     and then turned by a random angle about the new approach axis."""
     tilt = rng.uniform(*_IK_TILT)
     new_axis = (1.0 - tilt) * approach + tilt * at_place
-    new_axis /= max(np.linalg.norm(new_axis), 1e-9)
+    new_axis /= max(float(np.linalg.norm(new_axis)), 1e-9)
     tilt_rot = _rotation_between(approach, new_axis)
     turn = _axis_angle(new_axis, rng.uniform(-_IK_MAX_TURN, _IK_MAX_TURN))
     return turn @ tilt_rot @ start_rot

@@ -19,9 +19,10 @@ import mujoco
 import numpy as np
 
 from leacl.libero_setup import bddl_root, init_states_root, prepare_libero
+from leacl.plan.schema import CONTROL_FREQ
 from leacl.sim.controller import ArmSpec, OscController
 
-#: The five leacl benchmark tasks (reference/libero.md §1), relative to LIBERO's ``bddl_files/``.
+#: The five leacl benchmark tasks (the paper's tasks 1-5), relative to LIBERO's ``bddl_files/``.
 BENCHMARK_SCENES: dict[str, str] = {
     "drawer": "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl",
     "bowl": "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl",
@@ -32,8 +33,6 @@ BENCHMARK_SCENES: dict[str, str] = {
     ),
 }
 
-#: robosuite 1.4 defaults that LIBERO keeps: 20 Hz policy, 2 ms physics.
-CONTROL_FREQ = 20
 ARM_JOINTS = 7
 EEF_SITE = "gripper0_grip_site"
 

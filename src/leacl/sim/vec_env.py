@@ -29,9 +29,9 @@ import multiprocessing as mp
 import pickle
 import time
 import traceback
-from multiprocessing import resource_tracker, shared_memory
 from collections.abc import Callable, Sequence
 from functools import partial
+from multiprocessing import resource_tracker, shared_memory
 from typing import Any
 
 import gymnasium as gym
@@ -59,6 +59,12 @@ class _Buffers:
     """Numpy views over named shared-memory blocks; pickles by name so workers can attach."""
 
     _FIELDS = ("obs", "terminal_obs", "actions", "rewards", "flags", "busy")
+    obs: np.ndarray
+    terminal_obs: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    flags: np.ndarray
+    busy: np.ndarray
 
     def __init__(self, n_envs: int, obs_shape: tuple[int, ...], obs_dtype: np.dtype, act_dim: int):
         self.n_envs, self.obs_shape, self.act_dim = n_envs, tuple(obs_shape), act_dim
@@ -138,13 +144,15 @@ def _worker(conn: Any, first: int, env_fns: CloudpickleWrapper) -> None:
         except (EOFError, KeyboardInterrupt):
             break
         try:
-            kind, deferred, payload = message[:1], (), None
+            kind = message[:1]
+            deferred: list[tuple[int, str, tuple, dict]] = []
+            payload: Any = None
             if len(message) > 1:
                 deferred, payload = pickle.loads(message[1:])
             for local, name, args, kwargs in deferred:
                 envs[local].get_wrapper_attr(name)(*args, **kwargs)
             if kind == _STEP:
-                ended = [_step(env, i, buffers) for env, i in zip(envs, rows)]
+                ended = [_step(env, i, buffers) for env, i in zip(envs, rows, strict=True)]
                 ended = [e for e in ended if e is not None]
                 conn.send_bytes(_OK + pickle.dumps(ended) if ended else _OK)
                 continue
@@ -231,7 +239,7 @@ class LiberoVecEnv(VecEnv):
             raise ValueError(f"envs_per_worker must be >= 1, got {envs_per_worker}")
         if start_method is None:
             start_method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-        ctx = mp.get_context(start_method)
+        ctx: Any = mp.get_context(start_method)
         # Start the shared-memory resource tracker before any worker, so that every start method
         # hands the same tracker to the workers; a worker with its own tracker would "clean up"
         # (unlink) the parent's buffers when it exits.
@@ -314,7 +322,7 @@ class LiberoVecEnv(VecEnv):
         dones = flags[:, _TERMINATED] | flags[:, _TRUNCATED]
         success, unstable = flags[:, _SUCCESS].tolist(), flags[:, _UNSTABLE].tolist()
         infos: list[dict[str, Any]] = [
-            {"is_success": s, "sim_unstable": u} for s, u in zip(success, unstable)]
+            {"is_success": s, "sim_unstable": u} for s, u in zip(success, unstable, strict=True)]
         for reply in replies:
             status, payload = _split(reply)
             if status != _OK:
@@ -410,7 +418,7 @@ class LiberoVecEnv(VecEnv):
         for w, (status, payload) in replies.items():
             if status != _OK:
                 raise WorkerError(pickle.loads(payload))
-            results.update(zip(by_worker[w], pickle.loads(payload)))
+            results.update(zip(by_worker[w], pickle.loads(payload), strict=True))
         return [results[i] for i in targets]
 
     def _send_call(self, i: int, cmd: str, data: Any) -> None:

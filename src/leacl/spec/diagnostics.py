@@ -46,7 +46,7 @@ class Diagnostic:
     severity: Severity = Severity.ERROR
     file: str = field(default="", compare=False)
 
-    def located(self, file: str) -> "Diagnostic":
+    def located(self, file: str) -> Diagnostic:
         """The same diagnostic, attributed to `file` (for `file:line:col` output)."""
         return Diagnostic(self.code, self.message, self.span, self.hint, self.severity, file)
 

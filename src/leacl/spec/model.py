@@ -8,8 +8,8 @@ positions (`span`) are kept for diagnostics but excluded from equality, which is
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
-from typing import Iterator
 
 from leacl.spec.diagnostics import NO_SPAN, Span
 
@@ -62,19 +62,19 @@ class Atom:
 
 @dataclass(frozen=True)
 class And:
-    children: tuple["Formula", ...]
+    children: tuple[Formula, ...]
     span: Span = _span()
 
 
 @dataclass(frozen=True)
 class Or:
-    children: tuple["Formula", ...]
+    children: tuple[Formula, ...]
     span: Span = _span()
 
 
 @dataclass(frozen=True)
 class Not:
-    child: "Formula"
+    child: Formula
     span: Span = _span()
 
 
@@ -191,11 +191,11 @@ class Problem:
                 return decl.category
         return None
 
-    def with_goal(self, goal: Formula | None, language: str | None = None) -> "Problem":
+    def with_goal(self, goal: Formula | None, language: str | None = None) -> Problem:
         """The same scene with another goal (how subtask specs are made from a target)."""
         return replace(self, goal=goal, language=self.language if language is None else language)
 
-    def with_init(self, init: tuple[Formula, ...]) -> "Problem":
+    def with_init(self, init: tuple[Formula, ...]) -> Problem:
         return replace(self, init=tuple(init))
 
 

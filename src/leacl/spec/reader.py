@@ -280,7 +280,8 @@ class _Builder:
     def _region(self, node: SNode) -> Region | None:
         if not isinstance(node, SList) or not node.items or not isinstance(node.items[0], SAtom):
             self.error("bad-region", "a region is (NAME (:target ...) ...)", node.span,
-                       "write e.g. (plate_region (:target kitchen_table) (:ranges ((x0 y0 x1 y1))))")
+                       "write e.g. (plate_region (:target kitchen_table) "
+                       "(:ranges ((x0 y0 x1 y1))))")
             return None
         name = node.items[0].text
         target = ""

@@ -25,7 +25,7 @@ class SAtom:
 
 @dataclass(frozen=True)
 class SList:
-    items: tuple["SNode", ...]
+    items: tuple[SNode, ...]
     span: Span
 
     @property
@@ -106,7 +106,7 @@ class _Reader:
                 )
             )
             return [], self.diagnostics
-        for items, line, col in reversed(stack):
+        for _items, line, col in reversed(stack):
             self.diagnostics.append(
                 Diagnostic(
                     "unbalanced-paren",

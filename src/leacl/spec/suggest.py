@@ -1,4 +1,7 @@
-"""Closest-name suggestions for diagnostics ("unknown object 'bowl_1'; did you mean 'white_bowl_1'?")."""
+"""Closest-name suggestions for diagnostics.
+
+E.g. "unknown object 'bowl_1'; did you mean 'white_bowl_1'?".
+"""
 
 from __future__ import annotations
 

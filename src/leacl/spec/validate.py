@@ -65,7 +65,7 @@ class SceneNames:
     sites: dict[str, str]  # virtual site full name -> owning fixture
 
     @classmethod
-    def of(cls, problem: Problem) -> "SceneNames":
+    def of(cls, problem: Problem) -> SceneNames:
         fixtures = {d.name: d.category for d in problem.fixtures}
         sites = {
             f"{name}_{site.name}": name
@@ -291,7 +291,7 @@ class _Checker:
         # wrong count would; when the count is right, point at the argument itself.
         positional = (pred.params if got == hi else
                       tuple(p for p in pred.params if not p.optional) if got == lo else ())
-        for param, arg in zip(positional, atom.args):
+        for param, arg in zip(positional, atom.args, strict=False):
             if param.kind is ArgKind.NUMBER and isinstance(arg, Name):
                 assert param.number is not None
                 self.add("not-a-number", f"{param.name} in {format_formula(atom)} must be a "
@@ -354,8 +354,8 @@ class _Checker:
             assert owner is not None
             art = ARTICULATIONS[self.names.fixtures[owner]]
             if pred.name not in art.predicates:
-                self.add("wrong-kind", f"{owner} ({art.category}) is "
-                         f"{'opened and closed' if art.mode == 'open_close' else 'turned on and off'}"
+                verbs = "opened and closed" if art.mode == "open_close" else "turned on and off"
+                self.add("wrong-kind", f"{owner} ({art.category}) is {verbs}"
                          f", so ({pred.name} {name.text}) can never hold", name.span,
                          f"use ({art.predicates[0]} {name.text}) or ({art.predicates[1]} "
                          f"{name.text})")
@@ -375,7 +375,7 @@ class _Checker:
             if isinstance(lit, Not) and format_formula(lit.child) in positives:
                 self.add("contradiction", f"{section} requires both {format_formula(lit.child)} "
                          f"and {format_formula(lit)}", lit.span, "remove one of the two")
-        for (family, target), entries in by_key.items():
+        for (_family, target), entries in by_key.items():
             actives = [(f, a) for f, a in entries if a.predicate in ("Open", "TurnOn")]
             rests = [(f, a) for f, a in entries if a.predicate in ("Close", "TurnOff")]
             for f_active, a_active in actives:

@@ -2,7 +2,8 @@
 simulator all read.
 
 It holds every predicate of stock LIBERO (`libero/libero/envs/predicates/__init__.py`) and of
-LIBERO+ (the LEACL authors' extension, `reference/libero_plus.md` §2), with typed signatures.
+LIBERO+ (the LEACL authors' parameterized extension; semantics in docs/task-language.md),
+with typed signatures.
 Numeric parameters carry their unit, range, default and which direction is easier, because the
 meta-task generator needs to know which way to move a parameter to make a subtask easier, and
 the validator needs ranges to reject `(Open drawer 3)`.
@@ -72,7 +73,8 @@ class Param:
         if self.number is not None:
             n = self.number
             text = (
-                f"{self.name}: {n.meaning} ({n.unit}, {n.low:g}..{n.high:g}, default {n.default:g}, "
+                f"{self.name}: {n.meaning} ({n.unit}, {n.low:g}..{n.high:g}, "
+                f"default {n.default:g}, "
                 f"easier when {n.easier.value}er)"
             )
         else:

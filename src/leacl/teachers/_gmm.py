@@ -26,6 +26,7 @@ from threadpoolctl import ThreadpoolController
 from leacl.teachers import _em, _kernels
 from leacl.teachers.base import Teacher
 
+
 @dataclass
 class Mixture:
     """A fitted full-covariance Gaussian mixture (``k`` components in ``D`` dimensions)."""
@@ -128,7 +129,7 @@ def _fit_best_mixture(x: np.ndarray, ks: Sequence[int], rng: np.random.Generator
     # Lowest AIC, the first on ties; Python scalars, as numpy calls on 9-element arrays cost
     # more than the arithmetic.
     best_aic, part, start = math.inf, slice(0, 0), 0
-    for k, ll in zip(sizes.tolist(), mean_ll.tolist()):
+    for k, ll in zip(sizes.tolist(), mean_ll.tolist(), strict=False):
         n_params = (k - 1) + k * dim + k * dim * (dim + 1) // 2
         aic = -2.0 * n * ll + 2.0 * n_params
         if aic < best_aic or part.stop == 0:

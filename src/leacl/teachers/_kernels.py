@@ -253,7 +253,7 @@ def running_sum(values: np.ndarray, out: np.ndarray, start: int) -> float:
 @numba.njit(cache=True)
 def search_right(sorted_values: np.ndarray, value: float) -> int:
     """``np.searchsorted(sorted_values, value, side="right")``."""
-    return np.searchsorted(sorted_values, value, side="right")
+    return int(np.searchsorted(sorted_values, value, side="right"))
 
 
 @numba.njit(cache=True)

@@ -8,7 +8,8 @@ above ``high_threshold`` the bound moves outwards by ``step_size``, at or below
 ``low_threshold`` inwards, and the queue is cleared either way (Akkaya et al., Algorithm 1;
 IsaacGymEnvs ``adr_vec_task.py`` does the same).
 
-Differences from TeachMyAgent's ``adr.py``, each fixing a pitfall listed in acl.md:
+Differences from TeachMyAgent's ``adr.py``, each fixing a pitfall (docs/teachers.md, "Pitfalls
+avoided"):
 
 * boundary episodes are recognised by the task's id and meta, not by ``task[i] == bound``;
 * a result that comes back after its boundary has moved is stale and is dropped (counted in
@@ -57,8 +58,8 @@ class ADRTeacher(Teacher):
     Performance must lie in [0, 1] so the thresholds mean something: use ``signal="success"``
     (the default) or ``signal="return"`` with ``return_range``.
 
-    :param step_size: how far a bound moves, in unit coordinates. Default 0.05 (acl.md's proposed
-        leacl default; TMA CLI/Bench use 0.1 in raw units, IsaacGymEnvs e.g. 0.01 per parameter).
+    :param step_size: how far a bound moves, in unit coordinates. Default 0.05 (leacl's
+        choice; TMA CLI/Bench use 0.1 in raw units, IsaacGymEnvs e.g. 0.01 per parameter).
     :param boundary_prob: probability that a draw evaluates a boundary. Default 0.5 (TMA Class;
         TMA Bench 0.7, IsaacGymEnvs 0.4 of workers).
     :param queue_len: results per decision. Default 20: TMA Class uses 10, IsaacGymEnvs 256; 20
@@ -67,7 +68,7 @@ class ADRTeacher(Teacher):
         (leacl choice, well below ``high_threshold`` so bounds do not oscillate).
     :param high_threshold: mean performance at or above which a bound advances. Default 0.7, the
         success rate at which LIBERO+'s stage scheduler moves to the next stage
-        (``StopTrainingOnSuccessRateThreshold(0.7)``, libero_plus.md section 3).
+        (``StopTrainingOnSuccessRateThreshold(0.7)`` in its training code).
     """
 
     name = "adr"

@@ -9,10 +9,10 @@ component in proportion to its mean ALP and sampling its task marginal; a share
 progress elsewhere can still be discovered.
 
 Differences from TeachMyAgent: the nearest neighbour is searched in unit coordinates, not raw
-ones (acl.md, "Pitfalls"); ALP values are computed in one pass at refit time (a numba loop)
-rather than one kd-tree query per episode (same values: each episode is compared with the
-episodes reported before it, within the window); and the candidate mixtures are fitted by one
-compiled EM (``_gmm.py``) instead of one sklearn model per k.
+ones (docs/teachers.md, "Pitfalls avoided"); ALP values are computed in one pass at refit
+time (a numba loop) rather than one kd-tree query per episode (same values: each episode is
+compared with the episodes reported before it, within the window); and the candidate mixtures
+are fitted by one compiled EM (``_gmm.py``) instead of one sklearn model per k.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 A teacher proposes points of the unit cube (0 = easy), the base class turns them into
 :class:`Task` objects with a unique integer id, keeps them as *pending* until feedback arrives,
 and routes the feedback to the algorithm. Three lessons from TeachMyAgent and Syllabus
-(acl.md, section 1 and "Pitfalls") shape it:
+(docs/teachers.md, "The interface" and "Pitfalls avoided") shape it:
 
 * feedback is matched by task id, never by comparing parameter values, so any number of tasks
   may be outstanding and reports may arrive in any order;

@@ -24,8 +24,8 @@ from leacl.teachers.space import TaskSpace
 class CovarGMMTeacher(MixtureTeacher):
     """Samples GMM components whose performance rises with time.
 
-    :param fit_rate: episodes between refits, also the fitted window. Default 150 (acl.md's
-        proposed leacl default; TMA Class 250, Bench 150).
+    :param fit_rate: episodes between refits, also the fitted window. Default 150 (leacl's
+        choice, = TMA Bench; TMA Class 250).
     :param random_task_ratio: share of uniform draws. Default 0.1 (TMA Bench; Class 0.2).
     :param potential_ks: candidate component counts. Default 2..10 (TMA Class; Bench 2..14).
     :param absolute_lp: use ``|cov(time, performance)|`` instead of its positive part. Default

@@ -13,9 +13,10 @@ inside it; 20 % uniform over the cube; 10 % pick a leaf by ALP, take its lowest-
 and perturb it with ``N(0, mutation_std)`` noise, clipped to the leaf.
 
 Differences from TeachMyAgent: noise and minimum sizes are in unit coordinates, not raw units
-(acl.md, "Pitfalls"); only leaves are sampled (TMA also samples parent regions by default);
-and the split score really uses the children's sizes (TMA multiplies ``len`` of the two-element
-``[rewards, tasks]`` pairs, a constant 4, so its score reduces to the ALP gap).
+(docs/teachers.md, "Pitfalls avoided"); only leaves are sampled (TMA also samples parent
+regions by default); and the split score really uses the children's sizes (TMA multiplies
+``len`` of the two-element ``[rewards, tasks]`` pairs, a constant 4, so its score reduces to the
+ALP gap).
 """
 
 from __future__ import annotations

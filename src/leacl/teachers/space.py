@@ -2,7 +2,8 @@
 
 Teachers never see raw units. Every dimension maps onto [0, 1], oriented so that 0 is the easy
 end when the easy end is known; this removes the unit dependence of kNN and mutation noise that
-TeachMyAgent suffers from (acl.md, "Pitfalls") and makes an "easy corner" well defined.
+TeachMyAgent suffers from (docs/teachers.md, "Pitfalls avoided") and makes an "easy corner"
+well defined.
 
 Integer and categorical dimensions use a floor mapping, ``index = min(floor(t * n), n - 1)``, so
 a uniform draw in [0, 1] is uniform over the ``n`` values, while ``to_unit(index) = index/(n-1)``
@@ -197,7 +198,8 @@ class TaskSpace:
         self.names: tuple[str, ...] = tuple(names)
         self._by_name = {d.name: d for d in self.dims}
         self._decoders = [(d.name, d.kind, 0.0 if d.low is None else float(d.low),
-                           0.0 if d.high is None else float(d.high) - float(d.low),
+                           0.0 if d.high is None or d.low is None
+                           else float(d.high) - float(d.low),
                            d.flipped, d.n_values, d.choices) for d in self.dims]
 
         self.ladder: tuple[dict[str, Any], ...] | None = None
@@ -222,7 +224,7 @@ class TaskSpace:
             if isinstance(point, (str, bytes)) or len(point) != len(self.dims):
                 raise ValueError(f"{what}: expected {len(self.dims)} values in the order "
                                  f"{list(self.names)}, got {point!r}")
-            point = dict(zip(self.names, point))
+            point = dict(zip(self.names, point, strict=False))
         missing = [n for n in self.names if n not in point]
         extra = sorted(set(point) - set(self.names))
         if missing or extra:
@@ -272,7 +274,8 @@ class TaskSpace:
         """
         values = unit.tolist() if isinstance(unit, np.ndarray) else list(unit)
         out: dict[str, Any] = {}
-        for (name, kind, low, span, flip, n, choices), u in zip(self._decoders, values):
+        decoders = zip(self._decoders, values, strict=False)
+        for (name, kind, low, span, flip, n, choices), u in decoders:
             t = 0.0 if u <= 0.0 else (1.0 if u >= 1.0 else float(u))
             if flip:
                 t = 1.0 - t

@@ -8,7 +8,7 @@ total horizon (the plan's summed subtask horizons). Used by the final evaluation
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Iterator
+from collections.abc import Callable, Collection, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +40,7 @@ class ChainedEpisode:
 
 
 def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray,
-                    goals: list[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
+                    goals: Sequence[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
                     *, record: bool = False) -> ChainedEpisode:
     """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
 

@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 
 from leacl.fileio import atomic_write_bytes, atomic_write_text
+from leacl.plan import Plan, load_plan
+from leacl.train.config import TrainConfig
 
 KEEP = 2
 
@@ -34,7 +36,7 @@ def save_checkpoint(run_dir: Path, step: int, model: Any, curriculum_state: dict
     model.save(tmp / "model.zip")
     atomic_write_text(tmp / "curriculum.json", json.dumps(curriculum_state))
     packed = io.BytesIO()
-    np.savez(packed, **buffers)
+    np.savez(packed, **buffers)  # type: ignore[arg-type]  # the stub types **kwds as a flag
     atomic_write_bytes(tmp / "buffers.npz", packed.getvalue())
     atomic_write_text(tmp / "progress.json", json.dumps(progress, indent=2))
     if final.exists():
@@ -44,6 +46,11 @@ def save_checkpoint(run_dir: Path, step: int, model: Any, curriculum_state: dict
     for old in sorted(p for p in root.glob("step_*") if p.is_dir())[:-KEEP]:
         shutil.rmtree(old, ignore_errors=True)
     return final
+
+
+def load_run(run_dir: Path) -> tuple[TrainConfig, Plan]:
+    """A run directory's settings and plan, as it was trained."""
+    return TrainConfig.load(run_dir / "config.yaml"), load_plan(run_dir / "plan.yaml")
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:

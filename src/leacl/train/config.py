@@ -82,10 +82,52 @@ class TrainConfig:
         atomic_write_text(path, yaml.safe_dump(asdict(self), sort_keys=False))
 
     @classmethod
-    def load(cls, path: Path) -> "TrainConfig":
+    def from_overrides(cls, **values: Any) -> TrainConfig:
+        """``TrainConfig(**values)`` with every value checked against its setting's type."""
+        return cls(**{name: _checked(name, value) for name, value in values.items()})
+
+    @classmethod
+    def load(cls, path: Path) -> TrainConfig:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
         known = {f.name for f in fields(cls)}
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"{path}: unknown config keys {sorted(unknown)}")
         return cls(**data)
+
+
+_TYPES: dict[str, tuple[type, ...]] = {
+    "int": (int,), "float": (int, float), "str": (str,), "Method": (str,),
+    "dict[str, Any]": (dict,), "list[int]": (list,), "int | None": (int, type(None)),
+}
+
+
+def _checked(name: str, value: Any) -> Any:
+    """``value`` if setting ``name`` accepts it, else a ValueError naming the expected type."""
+    by_name = {f.name: f for f in fields(TrainConfig)}
+    if name not in by_name:
+        raise ValueError(f"unknown setting {name!r}; settings: {', '.join(by_name)}")
+    kind = str(by_name[name].type)
+    accepted = _TYPES.get(kind, (object,))
+    if isinstance(value, bool) or not isinstance(value, accepted):
+        raise ValueError(f"setting {name} takes {kind}, got {value!r}")
+    return float(value) if kind == "float" and isinstance(value, int | float) else value
+
+
+def parse_settings(items: list[str]) -> dict[str, Any]:
+    """``["key=value", ...]`` (values read as YAML: ``5``, ``0.1``, ``[64, 64]``, ``null``) as a
+    dict of checked settings; a ValueError says which item is wrong and why."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set {item!r}: write KEY=VALUE, e.g. --set replay_fraction=0.2")
+        try:
+            value = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError as exc:
+            raise ValueError(f"--set {item!r}: the value is not valid YAML ({exc})") from None
+        try:
+            out[key.strip()] = _checked(key.strip(), value)
+        except ValueError as exc:
+            raise ValueError(f"--set {item!r}: {exc}") from None
+    return out

@@ -38,7 +38,7 @@ class StageRecord:
                 "eval_success": self.eval_success, "recent": list(self.recent)}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "StageRecord":
+    def from_dict(cls, data: dict[str, Any]) -> StageRecord:
         rec = cls(data["name"], data["steps"], data["episodes"], data["successes"], data["done"],
                   data["reason"], data["eval_success"])
         rec.recent.extend(data["recent"])
@@ -56,7 +56,7 @@ class Curriculum:
         self.rng = np.random.default_rng(seed)
         self.teachers: list[Teacher | None] = [
             make(teacher, s.subtask.space, seed=seed + s.index, **teacher_hp)
-            if s.use_teacher else None
+            if s.use_teacher and s.subtask.space is not None else None
             for s in stages
         ]
         self.buffers: list[deque[np.ndarray]] = [deque(maxlen=start_buffer) for _ in stages]
@@ -140,7 +140,7 @@ class Curriculum:
         for rec in self.records:
             if rec.recent:
                 out[f"success/{rec.name}"] = float(np.mean(rec.recent))
-        for stage, teacher in zip(self.stages, self.teachers):
+        for stage, teacher in zip(self.stages, self.teachers, strict=True):
             if teacher is not None:
                 out.update({f"teacher/{stage.name}/{k}": v for k, v in teacher.metrics().items()})
         return out
@@ -159,7 +159,7 @@ class Curriculum:
     def load_state_dict(self, state: dict[str, Any], buffers: dict[str, np.ndarray]) -> None:
         self.stage = int(state["stage"])
         self.rng.bit_generator.state = state["rng"]
-        for teacher, saved in zip(self.teachers, state["teachers"]):
+        for teacher, saved in zip(self.teachers, state["teachers"], strict=True):
             if teacher is not None and saved is not None:
                 teacher.load_state_dict(saved)
                 # Episodes in flight when the checkpoint was written never report back.

@@ -73,5 +73,6 @@ class EpisodeEnv(gym.Wrapper):
             info["episode_steps"] = self._steps
             info["at_target"] = spec.at_target
             if info.get("is_success"):
-                info["end_state"] = self.env.unwrapped.get_sim_state()
+                scene_env: Any = self.env.unwrapped
+                info["end_state"] = scene_env.get_sim_state()
         return obs, reward, terminated, truncated, info

@@ -118,8 +118,8 @@ class EpisodePool:
         futures = [self._pool().submit(_stage_chunk, env_args, blob, [items[i] for i in part])
                    for part in parts]
         out: list[tuple[bool, np.ndarray | None]] = [(False, None)] * len(items)
-        for part, future in zip(parts, futures):
-            for i, result in zip(part, future.result()):
+        for part, future in zip(parts, futures, strict=True):
+            for i, result in zip(part, future.result(), strict=True):
                 out[i] = result
         return out
 
@@ -132,8 +132,8 @@ class EpisodePool:
         futures = [self._pool().submit(_chain_chunk, args, blob, n, seed, exact_starts, part)
                    for part in parts]
         out: list[ChainedEpisode | None] = [None] * n
-        for part, future in zip(parts, futures):
-            for e, episode in zip(part, future.result()):
+        for part, future in zip(parts, futures, strict=True):
+            for e, episode in zip(part, future.result(), strict=True):
                 out[e] = episode
         return [episode for episode in out if episode is not None]
 

@@ -17,12 +17,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from leacl.fileio import atomic_write_text
 from leacl.train.chain import ChainedEpisode, ChainedEvaluator, greedy_policy
+from leacl.train.checkpoint import latest_checkpoint, load_run
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, load_ppo
 from leacl.train.stages import GoalEncoder, stages_for
-from leacl.train.trainer import load_run
 
 
 @dataclass
@@ -56,8 +57,6 @@ def find_model(run_dir: Path) -> Path:
     final = run_dir / "final" / "model.zip"
     if final.is_file():
         return final
-    from leacl.train.checkpoint import latest_checkpoint
-
     ckpt = latest_checkpoint(run_dir)
     if ckpt is None:
         raise FileNotFoundError(f"{run_dir} has no final model and no checkpoint")
@@ -107,7 +106,7 @@ def _episodes(model: Any, plan: Any, stages: list[Any], n: int, seed: int, video
             pool.close()
 
 
-def _write_video(path: Path, frames: list[np.ndarray]) -> None:
+def _write_video(path: Path, frames: list[Any]) -> None:
     import imageio.v2 as imageio
 
     path.parent.mkdir(parents=True, exist_ok=True)

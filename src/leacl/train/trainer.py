@@ -4,10 +4,8 @@ One `model.learn` covers the whole budget; `CurriculumCallback` moves from stage
 a stage is done (its teacher is at the target and held-out success at the target parameters
 reaches the threshold) or its share of the budget is spent. Training stops early only when the
 last stage is done *and* the chained task works: held-out chained episodes (all subtasks in
-turn, as the final evaluation runs them) must reach the threshold too. Without that check a
-second seed stopped at 265k of 500k steps with each stage's 20-episode check passed and 53 %
-chained success: the opening stage had passed one lucky check while the reach skill, trained
-only by replays since, had faded. Run directory layout: see README ("The run directory").
+turn, as the final evaluation runs them) must reach the threshold too (why: docs/training.md,
+"Subtask completion"). Run directory layout: docs/training.md, "The run directory".
 """
 
 from __future__ import annotations
@@ -24,18 +22,19 @@ import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from stable_baselines3 import PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 
 from leacl.fileio import atomic_write_text
-from leacl.plan import Plan, builtin_plan_for, dump_plan, load_plan
+from leacl.plan import Plan, dump_plan, load_plan, resolve_plan
 from leacl.train.capacity import check_env_count, cpu_cores, envs_per_worker
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint, save_checkpoint
-from leacl.train.episode_pool import EpisodePool
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
-from leacl.train.ppo import fast_distributions, load_ppo, new_ppo
 from leacl.train.episode_env import EpisodeEnv
+from leacl.train.episode_pool import EpisodePool
+from leacl.train.ppo import fast_distributions, load_ppo, new_ppo
 from leacl.train.stages import Stage, stages_for
 from leacl.train.vec import CurriculumVecEnv
 
@@ -46,17 +45,6 @@ class RunResult:
     steps: int
     wall_s: float
     stages: list[dict[str, Any]]
-
-
-def resolve_plan(ref: str) -> Path:
-    """A plan file path, or the built-in plan for a catalogue key."""
-    path = Path(ref)
-    if path.is_file():
-        return path
-    builtin = builtin_plan_for(ref)
-    if builtin is None:
-        raise FileNotFoundError(f"no plan file {ref!r} and no built-in plan for that task")
-    return builtin
 
 
 def make_episode_env(bddl: str, horizon: int, goal_dim: int,
@@ -79,7 +67,7 @@ def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
     return LiberoVecEnv([factory] * n_envs, envs_per_worker=envs_per_worker)
 
 
-def stage_success(model: PPO, pool: EpisodePool, env_args: tuple[str, int, int],
+def stage_success(model: BaseAlgorithm, pool: EpisodePool, env_args: tuple[str, int, int],
                   curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
     """Held-out success of stage `k` at its target parameters (deterministic policy, episode
     i reset with seed + i, in parallel); the successful end states join stage k's start-state
@@ -134,7 +122,7 @@ class CurriculumCallback(BaseCallback):
         self._lap("rollout")  # the time since the last rollout ended was SB3's PPO update
 
     def _on_step(self) -> bool:
-        if self._task is not None and self.n_calls % 64 == 0:
+        if self.progress is not None and self._task is not None and self.n_calls % 64 == 0:
             self.progress.update(self._task, completed=self.num_timesteps,
                                  description=f"stage {self._stage_label()}")
         return not self._stop
@@ -264,7 +252,7 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
     goal_dim = curriculum.encoder.dim
     venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum)
-    if resume:
+    if resume and ckpt is not None:
         model = load_ppo(ckpt / "model.zip", cvenv, config.device)
     else:
         model = new_ppo(config, cvenv, run_dir / "tensorboard")
@@ -306,7 +294,3 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, callback: Curricu
     summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
                "encoder_dim": curriculum.encoder.dim}
     atomic_write_text(run_dir / "final" / "summary.json", json.dumps(summary, indent=2))
-
-
-def load_run(run_dir: Path) -> tuple[TrainConfig, Plan]:
-    return TrainConfig.load(run_dir / "config.yaml"), load_plan(run_dir / "plan.yaml")

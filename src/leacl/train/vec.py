@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from leacl.train.curriculum import Curriculum
 
@@ -24,7 +25,7 @@ class CurriculumVecEnv(VecEnvWrapper):
         queue = getattr(venv, "queue_env_method", None)
         self._queue = queue if queue is not None else venv.env_method
 
-    def reset(self) -> np.ndarray:
+    def reset(self) -> VecEnvObs:
         for i in range(self.num_envs):
             self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
         obs = self.venv.reset()
@@ -33,7 +34,7 @@ class CurriculumVecEnv(VecEnvWrapper):
         self._returns[:] = 0.0
         return obs
 
-    def step_wait(self):
+    def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, dones, infos = self.venv.step_wait()
         self._returns += rewards
         for i in np.flatnonzero(dones):
@@ -42,7 +43,7 @@ class CurriculumVecEnv(VecEnvWrapper):
             self.episode_lengths.append(int(info.get("episode_steps", 0)))
             info.pop("end_state", None)  # large and only the curriculum needs it
             self._returns[i] = 0.0
-            self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
+            self._queue("queue_episode", self.curriculum.next_episode(), indices=[int(i)])
         return obs, rewards, dones, infos
 
     def requeue(self) -> None:

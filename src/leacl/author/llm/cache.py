@@ -58,7 +58,7 @@ class Usage:
     prompt_tokens: int = 0
     completion_tokens: int = 0
 
-    def __add__(self, other: "Usage") -> "Usage":
+    def __add__(self, other: Usage) -> Usage:
         return Usage(self.prompt_tokens + other.prompt_tokens,
                      self.completion_tokens + other.completion_tokens)
 
@@ -81,7 +81,7 @@ class CacheEntry:
                           ensure_ascii=False) + "\n"
 
     @classmethod
-    def from_json(cls, text: str) -> "CacheEntry":
+    def from_json(cls, text: str) -> CacheEntry:
         raw = json.loads(text)
         raw.pop("format")
         raw["usage"] = Usage(**raw["usage"])

@@ -147,7 +147,7 @@ class LLMClient:
         if self._openai is not None:
             self._openai.close()
 
-    def __enter__(self) -> "LLMClient":
+    def __enter__(self) -> LLMClient:
         return self
 
     def __exit__(self, *exc: object) -> None:

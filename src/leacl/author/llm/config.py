@@ -68,7 +68,7 @@ class LLMConfig:
             raise LLMConfigError(f"max_retries must be >= 0, got {self.max_retries}")
 
     @classmethod
-    def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: Any) -> "LLMConfig":
+    def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: Any) -> LLMConfig:
         """Explicit `overrides` first, then the environment, then the defaults.
 
         Overrides equal to None count as not given, so a CLI can pass its optional flags through.

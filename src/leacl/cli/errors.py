@@ -1,0 +1,31 @@
+"""One error style for every command: ``error: <what and what to change>`` on stderr, one line,
+exit code 1 (2 for a command line that cannot be read), no traceback."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import NoReturn
+
+import typer
+from rich.console import Console
+
+_stderr = Console(stderr=True, soft_wrap=True, highlight=False)
+
+
+def fail(message: str, code: int = 1) -> NoReturn:
+    """Print ``error: message`` and exit with ``code``."""
+    _stderr.print(f"[red]error:[/red] {message}", markup=True)
+    raise typer.Exit(code)
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn the errors a user can fix (bad settings, missing or occupied paths, a dead env
+    worker, an unknown goal) into :func:`fail`; anything else is a bug and keeps its traceback."""
+    from leacl.sim.vec_env import WorkerError
+
+    try:
+        yield
+    except (ValueError, FileExistsError, FileNotFoundError, WorkerError) as exc:
+        fail(str(exc))

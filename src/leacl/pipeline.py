@@ -1,0 +1,96 @@
+"""The end-to-end job behind ``leacl run``: goal → LIBERO scene → plan → trained policy →
+chained evaluation.
+
+Each step is a function the CLI commands share (``leacl plan`` finds its scene with
+:func:`find_scene`, ``leacl run`` calls :func:`run_goal`). Failures a user can fix raise
+:class:`PipelineError` with one line saying what to change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+Author = Literal["auto", "team", "llm"]
+AUTHORS: tuple[str, ...] = ("auto", "team", "llm")
+
+
+class PipelineError(ValueError):
+    """A user-fixable problem with a goal, a plan source or a setting."""
+
+
+@dataclass
+class RunReport:
+    """What ``run_goal`` did and where it wrote it."""
+
+    scene: str
+    plan_path: Path
+    author: str
+    run_dir: Path
+    training: Any  # leacl.train.trainer.RunResult
+    evaluation: Any  # leacl.train.evaluate.EvalResult
+
+
+def find_scene(goal: str) -> tuple[str, str]:
+    """The catalogue key and language of the LIBERO task that ``goal`` names."""
+    from leacl.spec.catalogue import catalogue
+
+    match = catalogue().lookup(goal)
+    if match is None:
+        raise PipelineError(f"no LIBERO task matches {goal!r}; see `leacl tasks --search "
+                            f"{goal!r}` or pass the scene explicitly")
+    return match.entry.key, match.entry.language
+
+
+def choose_plan(goal: str, scene: str, out: Path, author: str) -> tuple[Path, str]:
+    """The plan file for ``scene`` and who wrote it: the team's built-in plan (``team``), an LLM
+    author's (``llm``, written to ``out/authored_plan.yaml``), or ``auto``: llm when an endpoint
+    is configured, else team."""
+    from leacl.author.llm import LLMConfig
+    from leacl.plan import builtin_plan_for
+
+    if author not in AUTHORS:
+        raise PipelineError(f"author must be one of {', '.join(AUTHORS)}, got {author!r}")
+    configured = LLMConfig.from_env().is_configured
+    builtin = builtin_plan_for(scene)
+    if author == "team" or (author == "auto" and not configured):
+        if builtin is None:
+            raise PipelineError(
+                f"no team-written plan for {scene}; configure an LLM endpoint "
+                "(LEACL_LLM_BASE_URL, LEACL_LLM_MODEL; see docs/llm.md) or write a plan and use "
+                "`leacl train PLAN`")
+        return builtin, "team"
+    if not configured:
+        raise PipelineError("the llm author needs LEACL_LLM_BASE_URL and LEACL_LLM_MODEL "
+                            "(see docs/llm.md)")
+    from leacl.author.llm import LLMClient
+    from leacl.author.llm_author import author_plan
+    from leacl.plan import save_plan
+
+    out.mkdir(parents=True, exist_ok=True)
+    with LLMClient(LLMConfig.from_env(), call_log=out / "llm_calls.jsonl") as client:
+        plan = author_plan(goal, scene, client, transcript_path=out / "plan.transcript.md")
+    return save_plan(plan, out / "authored_plan.yaml"), "llm"
+
+
+def run_goal(goal: str, *, out: Path, episodes: int, author: str = "auto",
+             overrides: dict[str, Any] | None = None, console: Any = None,
+             on_plan: Any = None) -> RunReport:
+    """Find the scene for ``goal``, take its plan, train (``TrainConfig`` defaults, then
+    ``overrides``) into ``out`` and evaluate ``episodes`` chained episodes. ``on_plan(scene,
+    plan_path, author)`` is called once the plan is known, before training starts."""
+    from leacl.train.config import TrainConfig
+    from leacl.train.evaluate import evaluate_run
+    from leacl.train.trainer import train
+
+    if episodes < 1:
+        raise PipelineError(f"episodes must be >= 1, got {episodes}")
+    scene, _ = find_scene(goal)
+    plan_path, used = choose_plan(goal, scene, out, author)
+    if on_plan is not None:
+        on_plan(scene, plan_path, used)
+    config = TrainConfig.from_overrides(plan=str(plan_path), out=str(out), **(overrides or {}))
+    training = train(config, console=console)
+    evaluation = evaluate_run(out, episodes, seed=config.seed)
+    return RunReport(scene, plan_path, used, out, training, evaluation)
