@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from leacl.plan import load_plan, resolve_plan
+from leacl.train import callbacks as callbacks_module
 from leacl.train import trainer as trainer_module
 from leacl.train.config import TrainConfig
 from leacl.train.vec import CurriculumVecEnv
@@ -137,7 +138,7 @@ def training_split(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int,
     patches.append((trainer_module, "make_vec_env", original_make))
     trainer_module.make_vec_env = make_and_keep
     patch(PPO, "train", "ppo update")
-    patch(trainer_module, "stage_success", "held-out checks")
+    patch(callbacks_module, "stage_success", "held-out checks")
     patch(ChainedEvaluator, "success_rate", "held-out checks")
     marks: dict[str, Any] = {}
     original_learn = PPO.collect_rollouts

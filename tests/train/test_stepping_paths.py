@@ -19,13 +19,14 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
 from leacl.plan import load_plan
 from leacl.sim.vec_env import LiberoVecEnv
+from leacl.train.callbacks import stage_success
 from leacl.train.chain import ChainedEvaluator, greedy_policy
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, new_ppo
 from leacl.train.stages import GoalEncoder, stages_for
-from leacl.train.trainer import make_episode_env, stage_success
+from leacl.train.trainer import make_episode_env
 from leacl.train.vec import CurriculumVecEnv
 
 pytestmark = pytest.mark.sim

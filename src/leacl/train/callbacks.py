@@ -1,0 +1,201 @@
+"""The trainer's SB3 callbacks, one job each, combined with ``CallbackList``:
+
+- :class:`CurriculumCallback`: stage switching (held-out checks, budgets), the curriculum's
+  scalars in TensorBoard and ``history.json``, wall time per phase; says when training is done.
+- :class:`CheckpointCallback`: an atomic checkpoint every ``checkpoint_every`` env steps and
+  when the curriculum is finished.
+- :class:`ProgressCallback`: the rich progress bar (steps, stage, ETA).
+
+Order matters: the checkpoint callback follows the curriculum callback, so a checkpoint holds
+the stage decision of the rollout that triggered it.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rich.progress import Progress
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+
+from leacl.fileio import atomic_write_text
+from leacl.plan import Plan
+from leacl.train.checkpoint import save_checkpoint
+from leacl.train.config import TrainConfig
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_pool import EpisodePool
+from leacl.train.stages import Stage
+from leacl.train.vec import CurriculumVecEnv
+
+
+def stage_success(model: BaseAlgorithm, pool: EpisodePool, env_args: tuple[str, int, int],
+                  curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
+    """Held-out success of stage `k` at its target parameters (deterministic policy, episode
+    i reset with seed + i, in parallel); the successful end states join stage k's start-state
+    buffer in episode order."""
+    items = [(curriculum.episode_for(k, None), seed + i) for i in range(episodes)]
+    results = pool.stage_episodes(model.policy, env_args, items)
+    for success, end_state in results:
+        if success and end_state is not None:
+            curriculum.add_start_state(k, end_state)
+    return sum(success for success, _ in results) / episodes
+
+
+class CurriculumCallback(BaseCallback):
+    """Stage switching, curriculum scalars and time per phase; ``done`` once the last stage
+    ends (training then stops at the next step)."""
+
+    def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
+                 env_args: tuple[str, int, int], chain_args: tuple[Plan, list[Stage], Any],
+                 pool: EpisodePool, stage_start: int, history: list[dict[str, Any]]):
+        super().__init__()
+        self.config = config
+        self.curriculum = curriculum
+        self.cvenv = cvenv
+        self._env_args = env_args
+        self._chain_args = chain_args
+        self._pool = pool
+        self.stage_start = stage_start
+        self.history = history
+        self._last_eval = -config.eval_every
+        self.done = False
+        self._t0 = time.perf_counter()
+        self._steps0 = 0
+        self._times = {"rollout": 0.0, "update": 0.0, "checks": 0.0}
+        self._mark: tuple[str, float] | None = None
+
+    def _lap(self, phase: str | None) -> None:
+        """Charge the time since the last mark to the phase that was running, start ``phase``."""
+        now = time.perf_counter()
+        if self._mark is not None:
+            self._times[self._mark[0]] += now - self._mark[1]
+        self._mark = (phase, now) if phase is not None else None
+
+    def _on_training_start(self) -> None:
+        self._steps0 = self.num_timesteps
+
+    def _on_rollout_start(self) -> None:
+        self._lap("rollout")  # the time since the last rollout ended was SB3's PPO update
+
+    def _on_step(self) -> bool:
+        return not self.done
+
+    def _on_rollout_end(self) -> None:
+        self._lap("checks")
+        cur = self.curriculum
+        for key, value in cur.metrics().items():
+            self.logger.record(key, value)
+        lengths = self.cvenv.episode_lengths[-100:]
+        if lengths:
+            self.logger.record("curriculum/episode_length", float(np.mean(lengths)))
+        elapsed = time.perf_counter() - self._t0
+        self.logger.record("time/env_steps_per_s", (self.num_timesteps - self._steps0) / elapsed)
+        self.history.append({"steps": self.num_timesteps, "wall_s": elapsed, **cur.metrics()})
+        if not cur.finished:
+            self._maybe_advance()
+        self.done = cur.finished
+        self._lap("update")  # PPO update, logging and checkpoints, until the next rollout
+        for phase, seconds in self._times.items():
+            self.logger.record(f"time/{phase}_s", seconds)
+            self.history[-1][f"time/{phase}_s"] = seconds
+
+    def _maybe_advance(self) -> None:
+        cur, cfg = self.curriculum, self.config
+        k = cur.stage
+        in_stage = self.num_timesteps - self.stage_start
+        stages_left = len(cur.stages) - k
+        budget = (cfg.steps - self.stage_start) / stages_left
+        if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
+            self._last_eval = self.num_timesteps
+            rate = stage_success(self.model, self._pool, self._env_args, cur, k,
+                                 cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
+            self.logger.record(f"eval/{cur.current.name}_success", rate)
+            if rate >= cfg.success_threshold and self._chain_works(stages_left):
+                self._advance("mastered", rate)
+                return
+        if in_stage >= budget and stages_left > 1:
+            self._advance("budget", None)
+
+    def _chain_works(self, stages_left: int) -> bool:
+        """Before the last of several stages ends training: held-out chained success (noisy
+        starts, never the final evaluation's exact ones) must reach the threshold as well;
+        otherwise the last stage keeps training, replays included, to its budget or a later
+        check."""
+        if stages_left > 1 or len(self.curriculum.stages) == 1:
+            return True
+        episodes = self._pool.chained_episodes(
+            self.model.policy, self._chain_args, self.config.chain_episodes,
+            self.config.seed + 20_000 + self.num_timesteps, exact_starts=False)
+        rate = sum(e.success for e in episodes) / self.config.chain_episodes
+        self.logger.record("eval/chained_success", rate)
+        self.history[-1]["eval/chained_success"] = rate
+        return rate >= self.config.success_threshold
+
+    def _advance(self, reason: str, rate: float | None) -> None:
+        self.curriculum.advance(reason, rate)
+        self.stage_start = self.num_timesteps
+        self._last_eval = -self.config.eval_every
+        if not self.curriculum.finished:
+            self.cvenv.requeue()
+
+    def stage_label(self) -> str:
+        cur = self.curriculum
+        return "done" if cur.finished else f"{cur.stage + 1}/{len(cur.stages)} {cur.current.name}"
+
+    def progress_dict(self) -> dict[str, Any]:
+        """What a checkpoint's ``progress.json`` holds."""
+        return {"steps": self.num_timesteps, "stage_start": self.stage_start,
+                "stage": self.curriculum.stage, "finished": self.curriculum.finished,
+                "records": [r.as_dict() for r in self.curriculum.records]}
+
+
+class CheckpointCallback(BaseCallback):
+    """Atomic checkpoints of model, curriculum, start-state buffers and history."""
+
+    def __init__(self, run_dir: Path, every: int, curriculum_cb: CurriculumCallback):
+        super().__init__()
+        self.run_dir = run_dir
+        self.every = every
+        self._cur = curriculum_cb
+        self._last = 0
+
+    def _on_training_start(self) -> None:
+        self._last = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.num_timesteps - self._last >= self.every or self._cur.done:
+            self.save()
+
+    def save(self, model: BaseAlgorithm | None = None) -> None:
+        """Write a checkpoint now (``model``: when called outside ``learn``)."""
+        model = model or self.model
+        cur = self._cur.curriculum
+        progress = self._cur.progress_dict()
+        progress["steps"] = model.num_timesteps
+        save_checkpoint(self.run_dir, model.num_timesteps, model, cur.state_dict(),
+                        cur.buffers_arrays(), progress)
+        atomic_write_text(self.run_dir / "history.json", json.dumps(self._cur.history))
+        self._last = model.num_timesteps
+
+
+class ProgressCallback(BaseCallback):
+    """Advances a rich progress bar every 64 lockstep steps."""
+
+    def __init__(self, progress: Progress, total: int, curriculum_cb: CurriculumCallback):
+        super().__init__()
+        self.progress = progress
+        self._task = progress.add_task("training", total=total)
+        self._cur = curriculum_cb
+
+    def _on_step(self) -> bool:
+        if self.n_calls % 64 == 0:
+            self.progress.update(self._task, completed=self.num_timesteps,
+                                 description=f"stage {self._cur.stage_label()}")
+        return True
