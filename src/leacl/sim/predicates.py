@@ -31,7 +31,6 @@ is robosuite's `gripper0_*`, the arm `robot0_joint1..7`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -52,6 +51,14 @@ from leacl.sim.geometry import (
     pair_codes,
     subtree_bodies,
 )
+from leacl.sim.robot import (
+    ARM_JOINTS,
+    EEF_SITE,
+    FINGERPAD_GEOMS,
+    FIRST_FINGER_JOINT,
+    GRIPPER_ROOT_BODY,
+    PANDA_INIT_QPOS,
+)
 from leacl.spec.diagnostics import Diagnostic, SpecError, errors
 from leacl.spec.libero_names import WORKSPACE_FIXTURES
 from leacl.spec.model import And, Atom, Formula, Name, Not, Number, Or, Problem
@@ -68,15 +75,6 @@ from leacl.spec.vocabulary import (
 
 Test = Callable[[mujoco.MjData], bool]
 
-EEF_SITE = "gripper0_grip_site"
-"""The point between the fingers; LIBERO+'s `get_gripper_site_pos`."""
-GRIPPER_ROOT_BODY = "gripper0_right_gripper"
-FINGERPAD_GEOMS = ("gripper0_finger1_pad_collision", "gripper0_finger2_pad_collision")
-"""robosuite `_check_grasp`: both pads must touch the object."""
-FIRST_FINGER_JOINT = "gripper0_finger_joint1"
-ARM_JOINTS = tuple(f"robot0_joint{i}" for i in range(1, 8))
-PANDA_INIT_QPOS = (0.0, -0.161037389, 0.0, -2.44459747, 0.0, 2.2267522, math.pi / 4)
-"""LIBERO's `MountedPanda.init_qpos` (not stored in the MjModel), the target of Reset."""
 
 TABLE_TOP_Z: dict[str, float] = {
     "libero_kitchen_tabletop_manipulation": 0.90,
@@ -96,7 +94,7 @@ _WORKSPACE_BODIES = {"kitchen_table": "table", "table": "table", "study_table": 
 
 _GRASP_OPEN, _GRASP_CLOSED = 0.038, 0.002
 """Inner edges of the first finger's open [0.038, 0.04] and closed [0, 0.002] ranges."""
-_MIN_TOLERANCE = 0.01
+MIN_TOLERANCE = 0.01
 """LIBERO+ never asks for a distance below 1 cm: `max(d, 0.01)`."""
 _GOAL_LEVEL_CODES = frozenset({"unsatisfiable-goal", "contradiction", "empty-goal"})
 """Validator findings about what a goal means, not about whether it can be compiled."""
@@ -533,7 +531,7 @@ def _reach(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
            explicit: bool) -> Test:
     place = scene.place(names["x"])
     eef, box = scene.eef_site, place.box
-    tolerance = max(numbers["d"], _MIN_TOLERANCE)
+    tolerance = max(numbers["d"], MIN_TOLERANCE)
 
     def test(data: mujoco.MjData) -> bool:
         point = data.site_xpos[eef]
@@ -588,7 +586,7 @@ def _align(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
     place = scene.place(names["x"])
     grasped, box = _grasped(scene, place), place.box
     goal = scene.place(names["goal"]).box
-    tolerance = max(numbers["d"], _MIN_TOLERANCE)
+    tolerance = max(numbers["d"], MIN_TOLERANCE)
 
     def test(data: mujoco.MjData) -> bool:
         if not grasped(data):
@@ -606,7 +604,7 @@ def _proximity(scene: _Scene, names: dict[str, Name], numbers: dict[str, float],
     grasped, box = _grasped(scene, place), place.box
     goal_place = scene.place(names["goal"])
     goal = goal_place.box
-    tolerance = max(numbers["d"], _MIN_TOLERANCE)
+    tolerance = max(numbers["d"], MIN_TOLERANCE)
 
     def contained(data: mujoco.MjData, point: np.ndarray) -> bool:
         if isinstance(goal, GeomsBox):

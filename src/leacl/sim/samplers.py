@@ -33,7 +33,8 @@ import mujoco
 import numpy as np
 
 from leacl.sim import state
-from leacl.sim.predicates import CompiledFormula, compile_formula
+from leacl.sim.geometry import body_geoms, subtree_bodies
+from leacl.sim.predicates import MIN_TOLERANCE, CompiledFormula, compile_formula
 from leacl.sim.scene import Scene
 from leacl.spec.diagnostics import SpecError
 from leacl.spec.model import Atom, Formula, Name, Not, Number, Problem
@@ -51,9 +52,6 @@ _ORDER = {"True": 0, "Open": 1, "Close": 1, "TurnOn": 1, "TurnOff": 1, "Reset": 
           "In": 3, "Reach": 4, "GripperOut": 5}
 CONSTRUCTIBLE: tuple[str, ...] = tuple(_ORDER)
 """Predicates :func:`realize` can make true (the vocabulary's ``init_realizable`` ones)."""
-
-_MIN_TOLERANCE = 0.01
-"""LIBERO+ never asks for a reach distance below 1 cm: ``max(d, 0.01)``."""
 _PENETRATION = 0.005
 """A joint write may leave at most this much interpenetration (m) between moved and other parts."""
 
@@ -155,9 +153,9 @@ class InitSampler:
         model = scene.model
         first_link = int(model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])])
         robot_root = int(model.body_rootid[first_link])
-        self.robot_geoms = _geoms_of(model, _subtree(model, robot_root))
+        self.robot_geoms = body_geoms(model, subtree_bodies(model, robot_root))
         """Every robot geom (arm, gripper, mount): never an obstacle for the robot itself."""
-        self.arm_geoms = _geoms_of(model, _subtree(model, first_link))
+        self.arm_geoms = body_geoms(model, subtree_bodies(model, first_link))
         """Geoms that move with the arm joints; these must not touch the scene."""
         self._cache: dict[Formula, _Constructor] = {}
 
@@ -231,7 +229,7 @@ class InitSampler:
         if family in ("Open", "Close", "TurnOn", "TurnOff"):
             return _JointConstructor(self, family, text, test, names["x"], numbers.get("f"))
         if family == "Reach":
-            d = max(numbers.get("d", 0.0), _MIN_TOLERANCE)
+            d = max(numbers.get("d", 0.0), MIN_TOLERANCE)
             return _ReachConstructor(self, family, text, test, self._point(names["x"], text),
                                      self._owner_body(names["x"]), d)
         if family in ("On", "In"):
@@ -365,9 +363,10 @@ class _JointConstructor(_Constructor):
             self._intervals.append(_JointInterval(ref.qpos_adr, ref.dof_adr, low, high))
         moved = np.zeros(model.nbody, dtype=bool)
         for joint in joints:
-            moved |= _subtree(model, int(model.jnt_bodyid[index.articulations[joint].joint_id]))
-        self._moved_geoms = _geoms_of(model, moved)
-        self._owner_geoms = _geoms_of(model, _subtree(model, index.fixtures[owner].body_id))
+            joint_body = int(model.jnt_bodyid[index.articulations[joint].joint_id])
+            moved |= subtree_bodies(model, joint_body)
+        self._moved_geoms = body_geoms(model, moved)
+        self._owner_geoms = body_geoms(model, subtree_bodies(model, index.fixtures[owner].body_id))
 
     def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
         m, d = self._sampler.scene.model, self._sampler.scene.data
@@ -569,7 +568,7 @@ class _PlaceConstructor(_Constructor):
                                     f"{sorted(index.objects)} can be placed")
         ref = index.objects[obj]
         self._qadr, self._dof, self._body = ref.qpos_adr, ref.dof_adr, ref.body_id
-        self._geoms = _geoms_of(model, _subtree(model, ref.body_id))
+        self._geoms = body_geoms(model, subtree_bodies(model, ref.body_id))
         self._geom_ids = np.flatnonzero(self._geoms)
         self._inside = family == "In"
         self._site: int | None = index.sites.get(support)
@@ -579,7 +578,7 @@ class _PlaceConstructor(_Constructor):
             if support in index.objects or support in index.fixtures:
                 body = (index.objects.get(support) or index.fixtures[support]).body_id
                 self._support_body = body
-                self._support_geoms = np.flatnonzero(_geoms_of(model, _subtree(model, body)))
+                self._support_geoms = np.flatnonzero(body_geoms(model, subtree_bodies(model, body)))
             else:
                 raise ConstructionError(text, f"'{support}' is not a region, object or fixture "
                                         "this sampler can place onto")
@@ -754,20 +753,6 @@ def _joint_id(model: mujoco.MjModel, name: str) -> int:
     if idx < 0:
         raise KeyError(f"joint {name!r} not in the model")
     return idx
-
-
-def _subtree(model: mujoco.MjModel, root: int) -> np.ndarray:
-    """Body mask of ``root`` and its descendants (MuJoCo orders parents before children)."""
-    mask = np.zeros(model.nbody, dtype=bool)
-    mask[root] = True
-    for body in range(root + 1, model.nbody):
-        mask[body] = mask[model.body_parentid[body]]
-    return mask
-
-
-def _geoms_of(model: mujoco.MjModel, bodies: np.ndarray) -> np.ndarray:
-    """Mask of the collision geoms (group 0, robosuite's convention) on the given bodies."""
-    return bodies[model.geom_bodyid] & (model.geom_group == 0)
 
 
 def _aabb(model: mujoco.MjModel, d: mujoco.MjData,

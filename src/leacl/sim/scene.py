@@ -21,6 +21,7 @@ import numpy as np
 from leacl.libero_setup import bddl_root, init_states_root, prepare_libero
 from leacl.plan.schema import CONTROL_FREQ
 from leacl.sim.controller import ArmSpec, OscController
+from leacl.sim.robot import ARM_JOINTS, EEF_SITE
 
 #: The five leacl benchmark tasks (the paper's tasks 1-5), relative to LIBERO's ``bddl_files/``.
 BENCHMARK_SCENES: dict[str, str] = {
@@ -33,8 +34,6 @@ BENCHMARK_SCENES: dict[str, str] = {
     ),
 }
 
-ARM_JOINTS = 7
-EEF_SITE = "gripper0_grip_site"
 
 _JOINT_TYPE_NAMES = {0: "free", 1: "ball", 2: "slide", 3: "hinge"}
 
@@ -250,7 +249,7 @@ def _build_index(problem: Any, model: mujoco.MjModel) -> SceneIndex:
                             mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_ACTUATOR)
     robot = problem.robots[0]
     arm_names = tuple(robot.robot_joints)
-    if len(arm_names) != ARM_JOINTS:
+    if len(arm_names) != len(ARM_JOINTS):
         raise ValueError(f"expected a 7-joint Panda arm, got joints {arm_names}")
     arm_ids = [_id(model, jnt, n) for n in arm_names]
     arm_act = [int(model.actuator_trnid[a, 0]) for a in range(model.nu)]

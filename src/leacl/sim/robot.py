@@ -1,0 +1,19 @@
+"""Names and constants of the robot in every LIBERO scene: robosuite 1.4's Panda on LIBERO's
+mount, with its default gripper. One place for what the scene index, the predicates and the
+samplers look up by name."""
+
+from __future__ import annotations
+
+import math
+
+ARM_JOINTS = tuple(f"robot0_joint{i}" for i in range(1, 8))
+"""The 7 arm joints, base to wrist."""
+EEF_SITE = "gripper0_grip_site"
+"""The point between the fingers; LIBERO+'s `get_gripper_site_pos`."""
+GRIPPER_ROOT_BODY = "gripper0_right_gripper"
+FINGERPAD_GEOMS = ("gripper0_finger1_pad_collision", "gripper0_finger2_pad_collision")
+"""robosuite `_check_grasp`: both pads must touch the object."""
+FIRST_FINGER_JOINT = "gripper0_finger_joint1"
+PANDA_INIT_QPOS = (0.0, -0.161037389, 0.0, -2.44459747, 0.0, 2.2267522, math.pi / 4)
+"""LIBERO's `MountedPanda.init_qpos` (not stored in the MjModel; a built scene reads the same
+values from its robot, `SceneIndex.arm_init_qpos`): the target of Reset."""
