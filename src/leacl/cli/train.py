@@ -54,15 +54,16 @@ def train(
         f"One of {', '.join(METHODS)}.", "method")),
     settings: list[str] = typer.Option([], "--set", help=_SET_HELP),
     resume: Path = typer.Option(None, "--resume", help="Continue the run in this directory "
-                                "from its last checkpoint (other options are taken from it)."),
+                                "from its newest complete checkpoint (settings are taken from "
+                                "it; --steps N extends it to N env steps)."),
 ) -> None:
     """Train one goal-conditioned PPO policy through a plan's subtasks (sparse rewards only)."""
+    from leacl.train.trainer import resume as resume_training
     from leacl.train.trainer import train as run_training
 
     with user_errors():
         if resume is not None:
-            result = run_training(TrainConfig.load(resume / "config.yaml"), resume=True,
-                                  console=console)
+            result = resume_training(resume, steps=steps, console=console)
         else:
             if plan is None:
                 fail("give a PLAN, or --resume DIR", code=2)

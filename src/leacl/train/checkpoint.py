@@ -14,6 +14,7 @@ import io
 import json
 import os
 import shutil
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -43,9 +44,42 @@ def save_checkpoint(run_dir: Path, step: int, model: Any, curriculum_state: dict
         shutil.rmtree(final)
     os.replace(tmp, final)
     atomic_write_text(root / "latest", final.name + "\n")
-    for old in sorted(p for p in root.glob("step_*") if p.is_dir())[:-KEEP]:
+    # Keep the one just written and the KEEP - 1 newest others, by step (a resumed run can write
+    # a lower step than a stale checkpoint it fell back from; that one must not survive it).
+    others = sorted((p for p in root.glob("step_*") if p.is_dir() and p != final), key=_step_of)
+    for old in others[:max(len(others) - (KEEP - 1), 0)]:
         shutil.rmtree(old, ignore_errors=True)
     return final
+
+
+CHECKPOINT_FILES = ("model.zip", "curriculum.json", "buffers.npz", "progress.json")
+
+
+def _step_of(path: Path) -> int:
+    try:
+        return int(path.name.removeprefix("step_"))
+    except ValueError:
+        return -1
+
+
+def checkpoint_problem(path: Path) -> str | None:
+    """Why the checkpoint folder ``path`` cannot be resumed from, or None if it can."""
+    for name in CHECKPOINT_FILES:
+        if not (path / name).is_file():
+            return f"{name} is missing"
+    if not zipfile.is_zipfile(path / "model.zip"):
+        return "model.zip is truncated or not a zip file"
+    for name in ("curriculum.json", "progress.json"):
+        try:
+            json.loads((path / name).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            return f"{name} is unreadable ({exc})"
+    try:
+        with np.load(path / "buffers.npz") as data:
+            data.files  # noqa: B018  (reading the index validates the archive)
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        return f"buffers.npz is unreadable ({exc})"
+    return None
 
 
 def load_run(run_dir: Path) -> tuple[TrainConfig, Plan]:
@@ -53,12 +87,28 @@ def load_run(run_dir: Path) -> tuple[TrainConfig, Plan]:
     return TrainConfig.load(run_dir / "config.yaml"), load_plan(run_dir / "plan.yaml")
 
 
-def latest_checkpoint(run_dir: Path) -> Path | None:
-    pointer = run_dir / "checkpoints" / "latest"
-    if not pointer.is_file():
+def latest_checkpoint(run_dir: Path, skipped: list[str] | None = None) -> Path | None:
+    """The newest checkpoint of ``run_dir`` that can be resumed from: the one ``latest`` names,
+    else the newest complete one by step. Each newer one passed over is described in
+    ``skipped`` (when given), so the caller can say what it fell back from."""
+    root = run_dir / "checkpoints"
+    if not root.is_dir():
         return None
-    path = run_dir / "checkpoints" / pointer.read_text(encoding="utf-8").strip()
-    return path if (path / "progress.json").is_file() else None
+    candidates = sorted((p for p in root.glob("step_*") if p.is_dir()), key=_step_of,
+                        reverse=True)
+    pointer = root / "latest"
+    if pointer.is_file():
+        named = root / pointer.read_text(encoding="utf-8").strip()
+        if named in candidates:
+            candidates.remove(named)
+            candidates.insert(0, named)
+    for path in candidates:
+        problem = checkpoint_problem(path)
+        if problem is None:
+            return path
+        if skipped is not None:
+            skipped.append(f"{path.name}: {problem}")
+    return None
 
 
 def read_checkpoint(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray], dict[str, Any]]:

@@ -39,9 +39,13 @@ def new_ppo(config: TrainConfig, env: VecEnv, tensorboard_dir: Path | None) -> P
     )
 
 
-def load_ppo(path: Path, env: VecEnv | None, device: str) -> PPO:
-    """A saved PPO (model.zip), attached to ``env`` when given."""
-    return PPO.load(path, env=env, device=device)
+def load_ppo(path: Path, env: VecEnv | None, device: str,
+             tensorboard_dir: Path | None = None) -> PPO:
+    """A saved PPO (model.zip), attached to ``env`` when given; with ``tensorboard_dir`` it
+    logs there (a saved model remembers the directory of the run it came from)."""
+    if tensorboard_dir is None:
+        return PPO.load(path, env=env, device=device)
+    return PPO.load(path, env=env, device=device, tensorboard_log=str(tensorboard_dir))
 
 
 @contextmanager

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -66,23 +66,27 @@ def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
     return LiberoVecEnv([factory] * n_envs, envs_per_worker=envs_per_worker)
 
 
-def train(config: TrainConfig, *, resume: bool = False, console: Console | None = None,
-          show_progress: bool = True) -> RunResult:
-    """Run `config` into `config.out`; with `resume`, continue from its latest checkpoint."""
+def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None,
+          console: Console | None = None, show_progress: bool = True) -> RunResult:
+    """Run `config` into `config.out`, which must be empty or absent. With `resume`, continue
+    the run in `config.out` itself (its own `config.yaml`, whatever `out` that file names) from
+    its newest complete checkpoint, to `steps` env steps when given (extending a run)."""
     run_dir = Path(config.out)
-    ckpt = latest_checkpoint(run_dir)
+    console = console or Console()
+    ckpt: Path | None = None
     if resume:
-        if ckpt is None:
-            raise FileNotFoundError(f"{run_dir} has no checkpoint to resume from")
-        config = TrainConfig.load(run_dir / "config.yaml")
+        config, ckpt = _resumable(run_dir, steps, console)
+    elif run_dir.exists() and (not run_dir.is_dir() or run_artefacts(run_dir)):
+        held = run_artefacts(run_dir) if run_dir.is_dir() else []
+        raise FileExistsError(
+            f"{run_dir} already holds a run" + (f" ({', '.join(held[:5])})" if held else
+                                                " (it is a file)")
+            + f"; continue it with --resume {run_dir}, or choose another --out")
     per_worker = envs_per_worker(config.envs, config.envs_per_worker)
     check_env_count(config.envs, per_worker, config.eval_workers or cpu_cores())
     if resume:
         plan = load_plan(run_dir / "plan.yaml")
     else:
-        if ckpt is not None:
-            raise FileExistsError(f"{run_dir} already holds a run; use --resume to continue it "
-                                  "or choose another --out")
         plan = load_plan(resolve_plan(config.plan))
         run_dir.mkdir(parents=True, exist_ok=True)
         config.save(run_dir / "config.yaml")
@@ -96,8 +100,7 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
                             start_buffer=config.start_buffer)
     history: list[dict[str, Any]] = []
     stage_start = 0
-    if resume:
-        assert ckpt is not None
+    if ckpt is not None:
         state, buffers, progress_state = read_checkpoint(ckpt)
         curriculum.load_state_dict(state, buffers)
         stage_start = int(progress_state["stage_start"])
@@ -109,12 +112,11 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
     goal_dim = curriculum.encoder.dim
     venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum)
-    if resume and ckpt is not None:
-        model = load_ppo(ckpt / "model.zip", cvenv, config.device)
+    if ckpt is not None:
+        model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
     else:
         model = new_ppo(config, cvenv, run_dir / "tensorboard")
     start = time.perf_counter()
-    console = console or Console()
     columns = (TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),
                TextColumn("ETA"), TimeRemainingColumn())
@@ -138,6 +140,62 @@ def train(config: TrainConfig, *, resume: bool = False, console: Console | None 
     _finish(run_dir, model, curriculum, checkpoints, stages)
     return RunResult(run_dir, model.num_timesteps, time.perf_counter() - start,
                      [r.as_dict() for r in curriculum.records])
+
+
+_RUN_ARTEFACTS = ("config.yaml", "plan.yaml", "history.json", "checkpoints", "final",
+                  "tensorboard", "videos")
+
+
+def run_artefacts(run_dir: Path) -> list[str]:
+    """What in ``run_dir`` belongs to a training run (its own files, evaluations included)."""
+    return sorted(p.name for p in run_dir.iterdir()
+                  if p.name in _RUN_ARTEFACTS or (p.name.startswith("eval_")
+                                                  and p.suffix == ".json"))
+
+
+def resume(run_dir: Path, *, steps: int | None = None, console: Console | None = None,
+           show_progress: bool = True) -> RunResult:
+    """Continue the run in ``run_dir`` (see :func:`train`)."""
+    config_file = run_dir / "config.yaml"
+    if not config_file.is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run directory (no config.yaml); give the "
+                                "directory `leacl train --out` wrote")
+    config = replace(TrainConfig.load(config_file), out=str(run_dir))
+    return train(config, resume=True, steps=steps, console=console,
+                 show_progress=show_progress)
+
+
+def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[TrainConfig, Path]:
+    """The settings and checkpoint to resume ``run_dir`` from (``out`` set to ``run_dir``,
+    ``steps`` extended when asked; ``config.yaml`` rewritten only when either changed)."""
+    skipped: list[str] = []
+    ckpt = latest_checkpoint(run_dir, skipped)
+    if ckpt is None:
+        reason = f" ({'; '.join(skipped)})" if skipped else ""
+        raise FileNotFoundError(f"{run_dir} has no complete checkpoint to resume from{reason}")
+    for note in skipped:
+        console.print(f"[yellow]note:[/yellow] skipped checkpoint {note}; resuming from "
+                      f"{ckpt.name}", highlight=False)
+    saved = TrainConfig.load(run_dir / "config.yaml")
+    config = replace(saved, out=str(run_dir))
+    progress = read_checkpoint(ckpt)[2]
+    done = int(progress["steps"])
+    finished = (run_dir / "final" / "model.zip").is_file() and (
+        progress.get("finished") or done >= config.steps)
+    if steps is not None:
+        if steps <= done:
+            raise ValueError(f"--steps {steps:,} does not extend the run in {run_dir}: it is at "
+                             f"{done:,} env steps")
+        if progress.get("finished"):
+            raise ValueError(f"the run in {run_dir} finished its curriculum at {done:,} env "
+                             "steps (every subtask done); there is nothing left to train")
+        config = replace(config, steps=steps)
+    elif finished:
+        raise ValueError(f"the run in {run_dir} is finished ({done:,} env steps); pass "
+                         f"--steps N (> {done:,}) to extend it")
+    if config != saved:
+        config.save(run_dir / "config.yaml")
+    return config, ckpt
 
 
 def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: CheckpointCallback,

@@ -1,0 +1,191 @@
+"""Reach: a target near the place, then damped least-squares IK on the arm (all of leacl's IK
+maths is here)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from leacl.sim.predicates import CompiledFormula
+from leacl.sim.samplers.base import ConstructionError, Point, _Constructor, _joint_id
+
+if TYPE_CHECKING:
+    from leacl.sim.samplers.sampler import InitSampler
+
+
+# Reach: where the target lies and how IK runs.
+_REACH_RADIUS = (0.5, 0.9)
+"""Target distance from the place, as fractions of the tolerance (inside, never on the edge;
+closer than half of it the open fingers mostly touch the handle or object itself)."""
+_REACH_FRONT = 0.3
+"""Minimum cosine between the target offset and the horizontal direction to the robot base."""
+_REACH_SPREAD = 0.4
+"""Std of the Gaussian added to the free direction before normalising (direction spread)."""
+_REACH_MIN_Z = -0.1
+"""Lowest z component of the unit offset: targets below a place mostly put fingers on the
+table."""
+_IK_CANDIDATES = 4
+"""IK solutions (random target and hand turn each) per attempt; one costs ~1.5-4 ms."""
+_IK_ITERS = 80
+_IK_DAMPING = 0.05
+_IK_MAX_STEP = 0.25
+"""Largest joint-space step per IK iteration (rad), keeps DLS from overshooting."""
+_IK_ROT_WEIGHT = 0.5
+"""Weight of the orientation error relative to the position error (m vs rad)."""
+_IK_TILT = (0.3, 0.7)
+"""Blend of the approach axis from its start toward pointing at the place (1: straight at it).
+Measured on the drawer handle at d = 0.05: 0 (kept) accepts ~5 % of IK solutions, 0.3-0.7 ~35 %."""
+_IK_MAX_TURN = np.pi / 2
+"""Largest turn (rad) of the hand about its approach axis; ±90° covers both finger spreads."""
+_IK_POS_TOL = 1e-3
+_IK_ROT_TOL = 0.05
+_JOINT_MARGIN = 0.01
+"""Distance (rad) kept from the arm's joint limits."""
+
+
+# --- Reach ------------------------------------------------------------------------------------
+
+
+class _ReachConstructor(_Constructor):
+    """Puts the end effector within ``d`` of a place by IK on the arm.
+
+    The target is drawn at a random distance inside the tolerance, on the free side of the place:
+    away from the fixture that carries it (in front of a handle or knob, not inside the cabinet),
+    or above and toward the robot for an object. The hand keeps its start orientation up to two
+    sampled changes that decide whether it fits in front of a fixture at all: its approach axis is
+    tilted part of the way toward pointing at the place, and it is turned about that axis (a
+    gripper pointing straight down at the drawer handle 5 cm above the table hits the cabinet in
+    ~95 % of IK solutions, see ``_IK_TILT``). Damped least squares on
+    ``mj_jacSite`` of the eef site moves the 7 arm joints within their limits; fingers are
+    untouched. A solution is rejected if the arm touches the scene or the predicate still fails.
+    """
+
+    def __init__(self, sampler: InitSampler, family: str, text: str, test: CompiledFormula,
+                 point: Point, owner_body: int | None, tolerance: float):
+        super().__init__(family, text, test)
+        self._sampler = sampler
+        self._point = point
+        self._owner_body = owner_body
+        self._tolerance = tolerance
+        scene = sampler.scene
+        model, index = scene.model, scene.index
+        self._site = index.eef_site_id
+        self._hand = index.eef_body_id
+        self._qadr = index.arm_qpos_adr
+        self._dof = index.arm_dof_adr
+        ids = [_joint_id(model, n) for n in index.arm_joint_names]
+        limits = model.jnt_range[ids]
+        self._low = limits[:, 0] + _JOINT_MARGIN
+        self._high = limits[:, 1] - _JOINT_MARGIN
+        self._base = int(model.jnt_bodyid[ids[0]])
+        self._jacp = np.zeros((3, model.nv))
+        self._jacr = np.zeros((3, model.nv))
+
+    def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
+        m, d = self._sampler.scene.model, self._sampler.scene.data
+        start = d.qpos[self._qadr].copy()
+        start_rot = d.site_xmat[self._site].reshape(3, 3).copy()
+        approach = d.site_xpos[self._site] - d.xpos[self._hand]
+        approach /= max(np.linalg.norm(approach), 1e-9)
+        place = self._point(d).copy()
+        outward = self._outward(d, place)
+        misses = collisions = 0
+        for _ in range(max_attempts * _IK_CANDIDATES):
+            offset = self._offset(rng, outward)
+            goal_rot = _turned(start_rot, approach, -offset / np.linalg.norm(offset), rng)
+            d.qpos[self._qadr] = start
+            self._solve(place + offset, goal_rot)
+            d.qvel[self._dof] = 0.0
+            mujoco.mj_forward(m, d)
+            if self._sampler.robot_collides():
+                collisions += 1
+            elif not self.holds(d):
+                misses += 1
+            else:
+                return
+        d.qpos[self._qadr] = start
+        mujoco.mj_forward(m, d)
+        raise ConstructionError(self.text, f"of {_IK_CANDIDATES} IK solutions per attempt, "
+                                f"{collisions} left the arm touching the scene and {misses} "
+                                f"missed the {self._tolerance:g} m tolerance", max_attempts)
+
+    def _outward(self, d: mujoco.MjData, place: np.ndarray) -> np.ndarray:
+        """Unit direction of free space at the place: horizontally away from the fixture that
+        carries it, or (object, or a place at its fixture's origin) up and toward the robot."""
+        if self._owner_body is not None:
+            away = place - d.xpos[self._owner_body]
+            away[2] = 0.0
+            if np.linalg.norm(away) > 0.01:
+                return away / np.linalg.norm(away)
+        toward = d.xpos[self._base] - place
+        toward[2] = 0.0
+        toward /= max(np.linalg.norm(toward), 1e-9)
+        up = toward + np.array([0.0, 0.0, 2.0])
+        return up / np.linalg.norm(up)
+
+    def _offset(self, rng: np.random.Generator, outward: np.ndarray) -> np.ndarray:
+        """A random offset inside the tolerance, in the cone around ``outward``."""
+        while True:
+            direction = outward + rng.normal(0.0, _REACH_SPREAD, 3)
+            norm = np.linalg.norm(direction)
+            if (norm > 1e-9 and direction @ outward >= _REACH_FRONT * norm
+                    and direction[2] >= _REACH_MIN_Z * norm):
+                break
+        radius = rng.uniform(*_REACH_RADIUS) * self._tolerance
+        return direction / norm * radius
+
+    def _solve(self, target: np.ndarray, goal_rot: np.ndarray) -> None:
+        """Damped least squares from the current arm qpos toward ``target`` (in place)."""
+        m, d = self._sampler.scene.model, self._sampler.scene.data
+        site, qadr, dof = self._site, self._qadr, self._dof
+        weight = np.array([1.0, 1.0, 1.0, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT])
+        damping = _IK_DAMPING ** 2 * np.eye(6)
+        for _ in range(_IK_ITERS):
+            mujoco.mj_kinematics(m, d)
+            pos_err = target - d.site_xpos[site]
+            rot = d.site_xmat[site].reshape(3, 3)
+            rot_err = 0.5 * (np.cross(rot[:, 0], goal_rot[:, 0])
+                             + np.cross(rot[:, 1], goal_rot[:, 1])
+                             + np.cross(rot[:, 2], goal_rot[:, 2]))
+            if np.linalg.norm(pos_err) < _IK_POS_TOL and np.linalg.norm(rot_err) < _IK_ROT_TOL:
+                return
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
+            jac = np.vstack([self._jacp[:, dof], self._jacr[:, dof]]) * weight[:, None]
+            err = np.concatenate([pos_err, rot_err]) * weight
+            step = jac.T @ np.linalg.solve(jac @ jac.T + damping, err)
+            size = np.linalg.norm(step)
+            if size > _IK_MAX_STEP:
+                step *= _IK_MAX_STEP / size
+            d.qpos[qadr] = np.clip(d.qpos[qadr] + step, self._low, self._high)
+
+
+def _turned(start_rot: np.ndarray, approach: np.ndarray, at_place: np.ndarray,
+            rng: np.random.Generator) -> np.ndarray:
+    """``start_rot`` with its approach axis tilted a random part of the way toward ``at_place``
+    and then turned by a random angle about the new approach axis."""
+    tilt = rng.uniform(*_IK_TILT)
+    new_axis = (1.0 - tilt) * approach + tilt * at_place
+    new_axis /= max(float(np.linalg.norm(new_axis)), 1e-9)
+    tilt_rot = _rotation_between(approach, new_axis)
+    turn = _axis_angle(new_axis, rng.uniform(-_IK_MAX_TURN, _IK_MAX_TURN))
+    return turn @ tilt_rot @ start_rot
+
+
+def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
+    axis = np.cross(a, b)
+    sin = np.linalg.norm(axis)
+    if sin < 1e-9:
+        return np.eye(3)  # a blend with weight < 1 never reaches the antiparallel case
+    return _axis_angle(axis / sin, float(np.arctan2(sin, a @ b)))
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' rotation matrix about a unit axis."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+

@@ -1,0 +1,197 @@
+"""The per-scene sampler: resolves each literal once into its family's constructor and builds
+all of an instance's literals in order."""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from leacl.sim import state
+from leacl.sim.geometry import body_geoms, subtree_bodies
+from leacl.sim.predicates import MIN_TOLERANCE, compile_formula
+from leacl.sim.samplers.base import (
+    _ORDER,
+    ConstructionError,
+    Point,
+    _Constructor,
+    _joint_id,
+)
+from leacl.sim.samplers.joints import _JointConstructor
+from leacl.sim.samplers.place import _PlaceConstructor
+from leacl.sim.samplers.posture import _RestPostureConstructor
+from leacl.sim.samplers.reach import _ReachConstructor
+from leacl.sim.scene import Scene
+from leacl.spec.diagnostics import SpecError
+from leacl.spec.model import Atom, Formula, Name, Not, Number, Problem
+from leacl.spec.printer import format_formula
+from leacl.spec.reader import load_problem
+from leacl.spec.validate import SceneNames, bind_arguments
+from leacl.spec.vocabulary import PREDICATES, ArgKind, lookup, virtual_sites_for
+
+
+def constructible_signatures() -> list[str]:
+    """``(Open x [f])``-style signatures of every literal family :func:`realize` handles."""
+    return [p.signature() for p in PREDICATES if p.name in _ORDER]
+
+
+def realize(scene: Scene, literals: Sequence[Formula], rng: np.random.Generator, *,
+            max_attempts: int = 20) -> None:
+    """Modify ``scene``'s state so that every literal holds; see :class:`InitSampler`.
+
+    Uses one :class:`InitSampler` per scene (names resolved once, kept while the scene lives).
+    """
+    sampler_for(scene).realize(literals, rng, max_attempts=max_attempts)
+
+
+_SAMPLERS: weakref.WeakKeyDictionary[Scene, InitSampler] = weakref.WeakKeyDictionary()
+
+
+def sampler_for(scene: Scene) -> InitSampler:
+    """The scene's :class:`InitSampler`, built on first use (it parses the scene's BDDL)."""
+    sampler = _SAMPLERS.get(scene)
+    if sampler is None:
+        sampler = InitSampler(scene)
+        _SAMPLERS[scene] = sampler
+    return sampler
+
+
+class InitSampler:
+    """Constructs init literals on one scene; resolves each literal's names once and caches it."""
+
+    def __init__(self, scene: Scene, problem: Problem | None = None):
+        self.scene = scene
+        self.problem = problem if problem is not None else load_problem(scene.index.bddl_path)
+        self.names = SceneNames.of(self.problem)
+        model = scene.model
+        first_link = int(model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])])
+        robot_root = int(model.body_rootid[first_link])
+        self.robot_geoms = body_geoms(model, subtree_bodies(model, robot_root))
+        """Every robot geom (arm, gripper, mount): never an obstacle for the robot itself."""
+        self.arm_geoms = body_geoms(model, subtree_bodies(model, first_link))
+        """Geoms that move with the arm joints; these must not touch the scene."""
+        self._cache: dict[Formula, _Constructor] = {}
+
+    def constructor(self, literal: Formula) -> _Constructor:
+        """The cached constructor of ``literal`` (raises ``ConstructionError`` if there is none)."""
+        found = self._cache.get(literal)
+        if found is None:
+            found = self._build(literal)
+            self._cache[literal] = found
+        return found
+
+    def realize(self, literals: Sequence[Formula], rng: np.random.Generator, *,
+                max_attempts: int = 20) -> None:
+        """Make every literal hold, then ``mj_forward`` and resync the controller.
+
+        Literals that already hold are left alone. Families are constructed in a fixed order
+        (joints, Reset, On/In, Reach, GripperOut) and all literals are re-checked at the end, so
+        one that a later construction undid is reported, not silently returned. On any
+        ``ConstructionError`` the state is rolled back to the base state before re-raising.
+        """
+        if max_attempts < 1:
+            raise ValueError(f"max_attempts must be >= 1, got {max_attempts}")
+        constructors = sorted((self.constructor(lit) for lit in literals),
+                              key=lambda c: _ORDER[c.family])
+        scene, d = self.scene, self.scene.data
+        base_qpos, base_qvel, base_time = d.qpos.copy(), d.qvel.copy(), d.time
+        try:
+            for c in constructors:
+                if not c.holds(d):
+                    c.construct(rng, max_attempts)
+            state.clear_dynamics(scene)
+            mujoco.mj_forward(scene.model, d)
+            for c in constructors:
+                if not c.holds(d):
+                    raise ConstructionError(c.text, "it was constructed, but a literal built "
+                                            "after it undid it; the literals may conflict")
+        except ConstructionError:
+            d.qpos[:], d.qvel[:], d.time = base_qpos, base_qvel, base_time
+            state.commit(scene)
+            raise
+        state.commit(scene)
+
+    # --- literal -> constructor ---------------------------------------------------------
+
+    def _build(self, literal: Formula) -> _Constructor:
+        text = format_formula(literal)
+        if isinstance(literal, Not):
+            raise ConstructionError(text, "negated literals cannot be constructed; state what "
+                                    "holds instead, e.g. (Close x) rather than (Not (Open x)). "
+                                    f"Constructible: {', '.join(constructible_signatures())}")
+        if not isinstance(literal, Atom):
+            raise ConstructionError(text, "not a literal: list plain atoms, one per init entry")
+        pred = lookup(literal.predicate)
+        if pred is None or pred.name not in _ORDER:
+            name = pred.name if pred is not None else literal.predicate
+            raise ConstructionError(text, f"({name} ...) has no constructive sampler; only "
+                                    f"{', '.join(constructible_signatures())} can be set up "
+                                    "in an initial state (make it a goal instead)")
+        try:
+            test = compile_formula(literal, self.scene.model, self.problem)
+        except SpecError as err:
+            raise ConstructionError(text, f"it does not fit this scene: {err}") from err
+        binding = bind_arguments(pred, literal.args)
+        assert binding is not None  # compile_formula validated the arguments
+        names = {p.name: a.text for p, a in binding
+                 if isinstance(a, Name) and p.kind is not ArgKind.EFFECTOR}
+        numbers = {p.name: a.value for p, a in binding if isinstance(a, Number)}
+        family = pred.name
+        if family == "True":
+            return _Constructor(family, text, test)
+        if family in ("Open", "Close", "TurnOn", "TurnOff"):
+            return _JointConstructor(self, family, text, test, names["x"], numbers.get("f"))
+        if family == "Reach":
+            d = max(numbers.get("d", 0.0), MIN_TOLERANCE)
+            return _ReachConstructor(self, family, text, test, self._point(names["x"], text),
+                                     self._owner_body(names["x"]), d)
+        if family in ("On", "In"):
+            support = names["support" if family == "On" else "region"]
+            return _PlaceConstructor(self, family, text, test, names["x"], support)
+        return _RestPostureConstructor(self, family, text, test)  # Reset, GripperOut
+
+    def _point(self, name: str, text: str) -> Point:
+        """Where a place is: entity root body, region site or virtual site (body + offset)."""
+        model, index = self.scene.model, self.scene.index
+        if name in index.objects or name in index.fixtures:
+            ref = index.objects.get(name) or index.fixtures[name]
+            body = ref.body_id
+            return lambda data: data.xpos[body]
+        if name in index.sites:
+            site = index.sites[name]
+            return lambda data: data.site_xpos[site]
+        if name in self.names.sites:
+            owner = self.names.sites[name]
+            spec = next(s for s in virtual_sites_for(self.names.fixtures[owner])
+                        if f"{owner}_{s.name}" == name)
+            body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{owner}_{spec.body}")
+            if body < 0:
+                raise ConstructionError(text, f"body '{owner}_{spec.body}' of site '{name}' is "
+                                        "not in the model")
+            offset = np.array(spec.pos, dtype=np.float64)
+            return lambda data: data.xpos[body] + data.xmat[body].reshape(3, 3) @ offset
+        raise ConstructionError(text, f"'{name}' has no body or site in this scene to aim at "
+                                "(workspace fixtures such as tables are not targets)")
+
+    def _owner_body(self, name: str) -> int | None:
+        """Root body of the fixture or object carrying a region or virtual site (None for an
+        entity itself and for table regions)."""
+        index = self.scene.index
+        owner = self.names.regions.get(name) or self.names.sites.get(name)
+        ref = index.fixtures.get(owner or "") or index.objects.get(owner or "")
+        return None if ref is None else ref.body_id
+
+    # --- shared helpers -----------------------------------------------------------------
+
+    def robot_collides(self) -> bool:
+        """Whether an arm-borne geom touches a non-robot geom (after ``mj_forward``)."""
+        pairs = self.scene.data.contact.geom[: self.scene.data.ncon]
+        if pairs.shape[0] == 0:
+            return False
+        a, b = pairs[:, 0], pairs[:, 1]
+        arm, robot = self.arm_geoms, self.robot_geoms
+        return bool(np.any((arm[a] & ~robot[b]) | (arm[b] & ~robot[a])))
+
+
