@@ -1,7 +1,10 @@
-"""Atomic file writes: a reader sees the old file or the new one, never half of either.
+"""Files in and out: atomic writes and bounded YAML reads.
 
-Every artefact leacl writes (plans, checkpoints, caches, configs) goes through here, so a run
-killed at any instant leaves only complete files behind.
+Every artefact leacl writes (plans, checkpoints, caches, configs) goes through
+:func:`atomic_write_bytes`, so a run killed at any instant leaves only complete files behind; a
+written file gets the mode a plain ``open()`` would give it (the user's umask, or the mode of
+the file it replaces), and a symlink stays a symlink (its target is replaced). Every YAML file
+leacl reads (plans, run configs) goes through :func:`read_yaml`: bounded in size, no aliases.
 """
 
 from __future__ import annotations
@@ -9,14 +12,21 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
+
+import yaml
+
+MAX_YAML_BYTES = 1 << 20
+"""Largest plan or config file read (1 MiB; real ones are a few KB)."""
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write `data` to `path` via a temporary file in the same folder, fsync, then rename."""
-    target = Path(path)
+    target = Path(os.path.realpath(path))
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
+        os.fchmod(fd, _mode_for(target))
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
@@ -31,3 +41,46 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     """UTF-8 text version of :func:`atomic_write_bytes`."""
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _mode_for(target: Path) -> int:
+    """The replaced file's permission bits, else what the umask leaves of 0o666."""
+    try:
+        return target.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+class _NoAliasLoader(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases (``*name``): an alias can expand a 2 KB file into
+    gigabytes, and no leacl file needs one."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.events.AliasEvent):
+            event = self.peek_event()
+            raise yaml.composer.ComposerError(
+                None, None, "aliases (*name) are not allowed here; write the value out",
+                event.start_mark)
+        return super().compose_node(parent, index)
+
+
+def read_yaml(path: str | os.PathLike[str], *, max_bytes: int = MAX_YAML_BYTES) -> Any:
+    """The YAML document in ``path`` (a UTF-8 byte-order mark is accepted), or a ValueError
+    naming the file and the problem: larger than ``max_bytes``, not UTF-8, an alias, or a
+    syntax error (with its line and column)."""
+    source = Path(path)
+    with open(source, "rb") as handle:
+        data = handle.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise ValueError(f"{source}: larger than {max_bytes:,} bytes; a plan or config is a few "
+                         "KB, is this the right file?")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{source}: not UTF-8 text (byte {exc.start})") from None
+    try:
+        return yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506  (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source}: {exc}") from None

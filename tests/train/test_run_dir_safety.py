@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import hashlib
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -106,3 +108,47 @@ def test_4_clean_up_never_deletes_the_checkpoint_just_written(tmp_path):
     kept = sorted(p.name for p in (run / "checkpoints").glob("step_*"))
     assert written.is_dir() and latest_checkpoint(run) == written
     assert kept == ["step_0000000500", "step_0000001000"]
+
+
+def _leacl(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "leacl", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_6_evaluate_never_replaces_a_result_unless_forced(finished_run, tmp_path):
+    first = _leacl("evaluate", str(finished_run), "--episodes", "2")
+    assert first.returncode == 0, first.stderr
+    saved = (finished_run / "eval_seed0_n2.json").read_bytes()
+    again = _leacl("evaluate", str(finished_run), "--episodes", "2")
+    assert again.returncode == 1 and "Traceback" not in again.stderr
+    assert again.stderr.strip().startswith("error:") and "--out" in again.stderr
+    assert (finished_run / "eval_seed0_n2.json").read_bytes() == saved
+    elsewhere = _leacl("evaluate", str(finished_run), "--episodes", "2", "--out",
+                       str(tmp_path / "evals"))
+    assert elsewhere.returncode == 0 and (tmp_path / "evals" / "eval_seed0_n2.json").is_file()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--episodes", "0"], "episodes must be >= 1"),
+    (["--episodes", "-1"], "episodes must be >= 1"),
+    (["--episodes", "2", "--video", "3"], "video must be between 0"),
+])
+def test_6_evaluate_refuses_bad_counts_before_running(finished_run, args, message):
+    proc = _leacl("evaluate", str(finished_run), *args)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_6_evaluate_on_a_directory_that_is_not_a_run(tmp_path):
+    proc = _leacl("evaluate", str(tmp_path), "--episodes", "2")
+    assert proc.returncode == 1 and "is not a run directory" in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("setting", [["--teacher", "nonexistent"],
+                                     ["--set", "teacher_hp={bogus: 1}"]])
+def test_6_a_refused_teacher_leaves_no_half_made_run(hard_plan, tmp_path, setting):
+    out = tmp_path / "run"
+    proc = _leacl("train", str(hard_plan), "--out", str(out), "--steps", "64", *setting)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert "teacher" in proc.stderr and not out.exists()

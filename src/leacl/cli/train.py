@@ -84,12 +84,16 @@ def evaluate(
     seed: int = typer.Option(0, "--seed", help="Seeds episode starts beyond LIBERO's init file."),
     as_json: bool = typer.Option(False, "--json"),
     video: int = typer.Option(0, "--video", help="Record MP4s of the first N episodes "
-                              "(run_dir/videos/)."),
+                              "(<out>/videos/)."),
+    out: Path = typer.Option(None, "--out", help="Where eval_seed<S>_n<N>.json and videos/ go "
+                             "(default: the run directory)."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing result there."),
 ) -> None:
     """Run the target task with subtask chaining; report success (95% CI) and reach rates."""
     from leacl.train.evaluate import evaluate_run
 
-    result = evaluate_run(run_dir, episodes, seed=seed, video=video)
+    with user_errors():
+        result = evaluate_run(run_dir, episodes, seed=seed, video=video, out=out, force=force)
     if as_json:
         typer.echo(json.dumps(result.as_dict(), indent=2))
         return

@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from leacl.fileio import atomic_write_text
+from leacl.fileio import atomic_write_text, read_yaml
 from leacl.plan.schema import ParamSpec, PlanSpec, SubtaskSpec
 from leacl.spec.catalogue import catalogue
 from leacl.spec.diagnostics import Severity
@@ -96,9 +96,11 @@ def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> 
 def load_plan(path: str | Path) -> Plan:
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
-        raise PlanError(str(path), [f"cannot read YAML: {err}"]) from err
+        data = read_yaml(path)
+    except OSError as err:
+        raise PlanError(str(path), [f"cannot read it: {err.strerror or err}"]) from None
+    except ValueError as err:
+        raise PlanError(str(path), [str(err).removeprefix(f"{path}: ")]) from None
     return plan_from_dict(data, source=str(path), base=path.parent)
 
 

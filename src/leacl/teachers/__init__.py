@@ -47,7 +47,11 @@ def teacher_class(name: str) -> type[Teacher]:
 def make(name: str, space: TaskSpace, **hyperparameters: Any) -> Teacher:
     """Build the teacher registered under ``name`` (``seed``, ``signal``, ``return_range`` and
     the algorithm's own hyperparameters go in ``hyperparameters``)."""
-    return teacher_class(name)(space, **hyperparameters)
+    cls = teacher_class(name)
+    try:
+        return cls(space, **hyperparameters)
+    except TypeError as exc:  # an unknown or missing hyperparameter
+        raise ValueError(f"teacher {name!r}: {exc}") from None
 
 
 __all__ = ["ADRTeacher", "ALPGMMTeacher", "CovarGMMTeacher", "Dim", "LadderADRTeacher",

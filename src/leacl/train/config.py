@@ -8,7 +8,7 @@ from typing import Any, Literal
 
 import yaml
 
-from leacl.fileio import atomic_write_text
+from leacl.fileio import atomic_write_text, read_yaml
 
 Method = Literal["leacl", "sparse", "no-acl"]
 METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl")
@@ -63,8 +63,15 @@ class TrainConfig:
     """Intra-op threads for torch: 1 is fastest for a 2x128 MLP and leaves cores to the envs."""
 
     def __post_init__(self) -> None:
+        from leacl.teachers import available
+
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if self.teacher not in available():
+            raise ValueError(f"unknown teacher {self.teacher!r}; available: "
+                             f"{', '.join(sorted(available()))} (`leacl teachers list`)")
+        if not isinstance(self.teacher_hp, dict):
+            raise ValueError(f"teacher_hp must be a mapping, got {self.teacher_hp!r}")
         for name in ("steps", "envs", "n_steps", "batch_size", "eval_episodes", "chain_episodes",
                      "eval_every", "checkpoint_every", "start_buffer"):
             if int(getattr(self, name)) < 1:
@@ -88,7 +95,9 @@ class TrainConfig:
 
     @classmethod
     def load(cls, path: Path) -> TrainConfig:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = read_yaml(path)
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: not a run config (a YAML mapping of settings)")
         known = {f.name for f in fields(cls)}
         unknown = set(data) - known
         if unknown:

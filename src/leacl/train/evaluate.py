@@ -64,10 +64,31 @@ def find_model(run_dir: Path) -> Path:
 
 
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
-                 write: bool = True, workers: int | None = None) -> EvalResult:
+                 write: bool = True, out: str | Path | None = None, force: bool = False,
+                 workers: int | None = None) -> EvalResult:
     """Evaluate a run directory's policy on chained episodes of its target task, in
-    ``workers`` processes (default one per CPU core; the result does not depend on it)."""
+    ``workers`` processes (default one per CPU core; the result does not depend on it).
+
+    With ``write``, ``eval_seed<S>_n<N>.json`` (and ``videos/``) go to ``out`` (default: the run
+    directory); an existing result there is replaced only with ``force``. Bad arguments and an
+    occupied destination are refused before any episode runs."""
     run_dir = Path(run_dir)
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if not 0 <= video <= episodes:
+        raise ValueError(f"video must be between 0 and the number of episodes ({episodes}), "
+                         f"got {video}")
+    if not (run_dir / "config.yaml").is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run directory (no config.yaml); give a "
+                                "directory `leacl train --out` wrote")
+    dest = Path(out) if out is not None else run_dir
+    target = dest / f"eval_seed{seed}_n{episodes}.json"
+    if write and not force:
+        taken = [p for p in (target, dest / "videos") if p.exists()
+                 and (p == target or (video and any(p.iterdir())))]
+        if taken:
+            raise FileExistsError(f"{taken[0]} already exists; pass --out DIR to write "
+                                  "elsewhere, or --force to replace it")
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
     model = load_ppo(find_model(run_dir), None, "cpu")
@@ -78,13 +99,12 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
         successes += episode.success
         steps_total += episode.steps
         if episode.frames:
-            _write_video(run_dir / "videos" / f"episode_{e:03d}.mp4", episode.frames)
+            _write_video(dest / "videos" / f"episode_{e:03d}.mp4", episode.frames)
     result = EvalResult(episodes, successes, successes / episodes,
                         wilson_interval(successes, episodes), [s.name for s in stages],
                         (reached / episodes).tolist(), steps_total / episodes, seed, str(run_dir))
     if write:
-        atomic_write_text(run_dir / f"eval_seed{seed}_n{episodes}.json",
-                          json.dumps(result.as_dict(), indent=2))
+        atomic_write_text(target, json.dumps(result.as_dict(), indent=2))
     return result
 
 

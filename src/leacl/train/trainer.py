@@ -84,20 +84,18 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
             + f"; continue it with --resume {run_dir}, or choose another --out")
     per_worker = envs_per_worker(config.envs, config.envs_per_worker)
     check_env_count(config.envs, per_worker, config.eval_workers or cpu_cores())
-    if resume:
-        plan = load_plan(run_dir / "plan.yaml")
-    else:
-        plan = load_plan(resolve_plan(config.plan))
+    plan = load_plan(run_dir / "plan.yaml" if resume else resolve_plan(config.plan))
+    stages = stages_for(plan, config.method)
+    curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
+                            seed=config.seed, replay_fraction=config.replay_fraction,
+                            start_buffer=config.start_buffer)
+    if not resume:  # written only once everything above was accepted
         run_dir.mkdir(parents=True, exist_ok=True)
         config.save(run_dir / "config.yaml")
         atomic_write_text(run_dir / "plan.yaml", dump_plan(plan))
     import torch
 
     torch.set_num_threads(config.torch_threads)
-    stages = stages_for(plan, config.method)
-    curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
-                            seed=config.seed, replay_fraction=config.replay_fraction,
-                            start_buffer=config.start_buffer)
     history: list[dict[str, Any]] = []
     stage_start = 0
     if ckpt is not None:
