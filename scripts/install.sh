@@ -17,11 +17,21 @@ fi
 if ! "$PYTHON" -c "import torch" >/dev/null 2>&1; then
     if command -v nvidia-smi >/dev/null 2>&1 && nvidia-smi -L >/dev/null 2>&1; then
         torch_spec="${LEACL_TORCH:-torch>=2.3}"
+        echo "leacl install: NVIDIA GPU found, installing $torch_spec (CUDA build)"
+        "$PYTHON" -m pip install --quiet "$torch_spec"
     else
         torch_spec="${LEACL_TORCH:-torch==2.13.0}"
+        echo "leacl install: no NVIDIA GPU, installing the CPU build of $torch_spec"
+        # A CPU wheel already on this machine (pip's find-links) first, its dependencies from the
+        # usual index; else PyTorch's CPU-only index, since PyPI's default Linux wheel pulls
+        # ~3 GB of CUDA libraries.
+        if "$PYTHON" -m pip install --quiet --no-index --no-deps "$torch_spec" 2>/dev/null; then
+            "$PYTHON" -m pip install --quiet "$torch_spec"
+        else
+            "$PYTHON" -m pip install --quiet "$torch_spec" \
+                --index-url "${LEACL_TORCH_INDEX:-https://download.pytorch.org/whl/cpu}"
+        fi
     fi
-    echo "leacl install: installing $torch_spec"
-    "$PYTHON" -m pip install --quiet "$torch_spec"
 fi
 
 "$PYTHON" -m pip install --quiet -e "$target"
