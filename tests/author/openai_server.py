@@ -43,7 +43,15 @@ class Delay:
     then: Entry = field(default_factory=lambda: Reply("{}"))
 
 
-Entry = dict | Reply | Status | Delay
+@dataclass(frozen=True)
+class RawBody:
+    """Answer 200 with this body verbatim (e.g. a proxy's HTML page instead of JSON)."""
+
+    body: str
+    content_type: str = "text/html"
+
+
+Entry = dict | Reply | Status | Delay | RawBody
 """A dict is returned as the assistant's content, serialised as JSON."""
 
 
@@ -163,6 +171,14 @@ def _handler_for(server: ScriptedOpenAIServer) -> type[BaseHTTPRequestHandler]:
                 entry = entry.then
             if isinstance(entry, Status):
                 self._send_error(entry)
+                return
+            if isinstance(entry, RawBody):
+                data = entry.body.encode()
+                self.send_response(200)
+                self.send_header("Content-Type", entry.content_type)
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
                 return
             reply = entry if isinstance(entry, Reply) else Reply(json.dumps(entry))
             prompt_words = sum(len(str(m.get("content", "")).split()) for m in body["messages"])

@@ -181,3 +181,32 @@ def test_caller_feedback_reaches_the_server_in_the_next_request(openai_server, m
     sent = openai_server.chat_requests[1]["messages"]
     assert sent[-2:] == [{"role": "assistant", "content": first.text},
                          {"role": "user", "content": diagnostics}]
+
+
+def test_a_body_that_is_not_a_chat_completion_is_a_clear_error(openai_server, make_client):
+    from .openai_server import RawBody
+
+    openai_server.script(RawBody("<html><body>502 Bad Gateway</body></html>"))
+    with pytest.raises(LLMRequestError, match="not an OpenAI chat completion.*base URL"):
+        ask(make_client(), repair_rounds=2)
+    assert len(openai_server.chat_requests) == 1  # not re-asked: the endpoint is wrong
+
+
+def test_an_oversized_reply_is_refused_and_never_sent_back(openai_server, make_client):
+    huge = "x" * (20 * 2**20)
+    openai_server.script(Reply(huge), ANSWER)
+    result = ask(make_client(), repair_rounds=1)
+    assert result.data == ANSWER
+    first, repair = openai_server.chat_requests
+    assert len(json.dumps(repair)) < 100_000  # the 20 MB answer was not quoted back
+    assert "max_reply_chars" in json.dumps(repair)
+
+
+def test_timeout_retries_and_reply_cap_come_from_the_environment():
+    from leacl.author.llm import LLMConfig, LLMConfigError
+
+    config = LLMConfig.from_env({"LEACL_LLM_TIMEOUT_S": "12.5", "LEACL_LLM_MAX_RETRIES": "1",
+                                 "LEACL_LLM_MAX_REPLY_CHARS": "5000"})
+    assert (config.timeout_s, config.max_retries, config.max_reply_chars) == (12.5, 1, 5000)
+    with pytest.raises(LLMConfigError, match="LEACL_LLM_MAX_RETRIES='many' is not an integer"):
+        LLMConfig.from_env({"LEACL_LLM_MAX_RETRIES": "many"})

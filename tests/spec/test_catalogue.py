@@ -84,3 +84,14 @@ def test_cli_rejects_unknown_suite():
     result = runner.invoke(app, ["tasks", "--suite", "libero_9000"])
     assert result.exit_code != 0
     assert "unknown suite" in result.output
+
+
+def test_an_overlong_goal_is_refused_at_once():
+    import time
+
+    from leacl.spec.catalogue import MAX_GOAL_CHARS, catalogue
+
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=f"at most {MAX_GOAL_CHARS}"):
+        catalogue().search("open the drawer " * 1000)
+    assert time.perf_counter() - start < 0.5

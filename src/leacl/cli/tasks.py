@@ -9,6 +9,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from leacl.cli.errors import fail
 from leacl.spec.catalogue import catalogue
 
 
@@ -26,7 +27,11 @@ def tasks(
                                  param_hint="--suite")
     rows: list[tuple[Any, float | None]]
     if search:
-        rows = [(m.entry, m.score) for m in cat.search(search, suite=suite, limit=limit)]
+        try:
+            found = cat.search(search, suite=suite, limit=limit)
+        except ValueError as err:
+            fail(str(err), code=2)
+        rows = [(m.entry, m.score) for m in found]
     else:
         rows = [(e, None) for e in cat.in_suite(suite)]
     if as_json:

@@ -60,6 +60,10 @@ def _suite_rank(suite: str) -> tuple[int, str]:
     return (STANDARD_SUITES.index(suite), "") if suite in STANDARD_SUITES else (99, suite)
 
 
+MAX_GOAL_CHARS = 300
+"""Longest goal text looked up (LIBERO's longest task language is 90 characters)."""
+
+
 class Catalogue:
     """All tasks under a BDDL root, standard suites first."""
 
@@ -90,7 +94,12 @@ class Catalogue:
         return None
 
     def search(self, goal: str, *, suite: str | None = None, limit: int = 10) -> list[Match]:
-        """Tasks whose language matches `goal`: exact matches first, then fuzzy by score."""
+        """Tasks whose language matches `goal`: exact matches first, then fuzzy by score.
+        A goal longer than `MAX_GOAL_CHARS` is refused (ValueError): fuzzy matching costs time
+        in proportion to its length, and no LIBERO task is described at that length."""
+        if len(goal) > MAX_GOAL_CHARS:
+            raise ValueError(f"the goal is {len(goal):,} characters; describe the task in a "
+                             f"sentence (at most {MAX_GOAL_CHARS})")
         wanted = normalize(goal)
         wanted_words = set(wanted.split())
         pool = self.in_suite(suite)

@@ -281,7 +281,7 @@ class LLMClient:
                 continue
             except openai.APIError as err:
                 raise LLMRequestError(self._describe(err, purpose)) from err
-            return _unpack(completion, round_, purpose)
+            return _unpack(completion, round_, purpose, self.config.max_reply_chars)
 
     def _request(self, conversation: list[dict[str, str]], schema: Mapping[str, Any],
                  schema_name: str, kind: str) -> dict[str, Any]:
@@ -378,7 +378,12 @@ def _with_format_instructions(conversation: list[dict[str, str]], schema: Mappin
     return [{"role": "system", "content": instructions}, *conversation]
 
 
-def _unpack(completion: Any, round_: _Round, purpose: str) -> str:
+def _unpack(completion: Any, round_: _Round, purpose: str, max_chars: int) -> str:
+    if not hasattr(completion, "choices"):  # the body was not a chat completion (HTML, text)
+        shown = str(completion)[:120].replace("\n", " ")
+        raise LLMRequestError(f"{purpose}: the server's answer is not an OpenAI chat "
+                              f"completion (it began {shown!r}); check the base URL (it must "
+                              "end at the API root, e.g. .../v1)")
     if completion.usage is not None:
         round_.usage = Usage(completion.usage.prompt_tokens or 0,
                             completion.usage.completion_tokens or 0)
@@ -391,6 +396,10 @@ def _unpack(completion: Any, round_: _Round, purpose: str) -> str:
         refusal = getattr(choice.message, "refusal", None)
         reason = f"the model refused: {refusal}" if refusal else "the reply has no content"
         raise LLMOutputError(reason, raw_text="", purpose=purpose)
+    if len(content) > max_chars:
+        raise LLMOutputError(f"the reply is {len(content):,} characters, more than "
+                             f"max_reply_chars={max_chars:,} (LEACL_LLM_MAX_REPLY_CHARS); it was "
+                             "not parsed", raw_text="", purpose=purpose)
     return content
 
 

@@ -25,6 +25,9 @@ ENV_MODEL = "LEACL_LLM_MODEL"
 ENV_API_KEY = "OPENAI_API_KEY"
 ENV_CACHE_DIR = "LEACL_LLM_CACHE"
 ENV_CACHE_MODE = "LEACL_LLM_CACHE_MODE"
+ENV_TIMEOUT = "LEACL_LLM_TIMEOUT_S"
+ENV_MAX_RETRIES = "LEACL_LLM_MAX_RETRIES"
+ENV_MAX_REPLY = "LEACL_LLM_MAX_REPLY_CHARS"
 
 DEFAULT_CACHE_DIR = Path("~/.cache/leacl/llm")
 
@@ -47,6 +50,9 @@ class LLMConfig:
     """Per-request timeout; a timed-out request counts as a transient failure and is retried."""
     max_retries: int = 5
     """Retries after the first attempt for 429, 5xx, timeouts and connection errors."""
+    max_reply_chars: int = 200_000
+    """Longest reply accepted (a plan answer is a few thousand characters); a longer one is
+    refused, never parsed or sent back in a repair round."""
     cache_dir: Path = DEFAULT_CACHE_DIR
     """Folder of the content-addressed answer cache."""
     cache_mode: CacheMode = "use"
@@ -66,6 +72,8 @@ class LLMConfig:
             raise LLMConfigError(f"timeout_s must be > 0, got {self.timeout_s}")
         if self.max_retries < 0:
             raise LLMConfigError(f"max_retries must be >= 0, got {self.max_retries}")
+        if self.max_reply_chars < 1:
+            raise LLMConfigError(f"max_reply_chars must be >= 1, got {self.max_reply_chars}")
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: Any) -> LLMConfig:
@@ -85,6 +93,9 @@ class LLMConfig:
             "api_key": env.get(ENV_API_KEY) or None,
             "cache_dir": env.get(ENV_CACHE_DIR) or None,
             "cache_mode": env.get(ENV_CACHE_MODE) or None,
+            "timeout_s": _number(env, ENV_TIMEOUT, float),
+            "max_retries": _number(env, ENV_MAX_RETRIES, int),
+            "max_reply_chars": _number(env, ENV_MAX_REPLY, int),
         }
         values = {k: v for k, v in from_env.items() if v is not None}
         values.update({k: v for k, v in overrides.items() if v is not None})
@@ -101,3 +112,15 @@ class LLMConfig:
         record.pop("api_key")
         record["cache_dir"] = str(self.cache_dir)
         return record
+
+
+def _number(env: Mapping[str, str], name: str, kind: type) -> Any:
+    """The number in environment variable ``name`` (None if unset or empty)."""
+    text = env.get(name)
+    if not text:
+        return None
+    try:
+        return kind(text)
+    except ValueError:
+        raise LLMConfigError(f"{name}={text!r} is not a{'n integer' if kind is int else ' number'}"
+                             ) from None
