@@ -387,3 +387,12 @@ def test_docs_worked_example_plan_loads():
     example = doc.read_text(encoding="utf-8").rsplit("```yaml\n", 1)[1].split("```", 1)[0]
     plan = plan_from_dict(yaml.safe_load(example))
     assert plan.spec.author == "llm" and plan.spec.target.bddl == BOWL
+
+
+def test_cli_plan_never_replaces_an_existing_plan(tmp_path):
+    existing = tmp_path / "plan.yaml"
+    existing.write_text("my plan\n")
+    result = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(existing), "--model", "m",
+                                 "--llm-base-url", "http://127.0.0.1:9/v1"])
+    assert result.exit_code == 2 and "--force" in result.output
+    assert existing.read_text() == "my plan\n"

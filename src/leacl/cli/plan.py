@@ -37,6 +37,7 @@ def plan(
     cache_mode: str = typer.Option(None, "--cache-mode", help="use | refresh | replay "
                                    "(default: $LEACL_LLM_CACHE_MODE, else use)."),
     rounds: int = typer.Option(3, "--rounds", min=0, help="Reflection rounds per answer."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing plan file."),
 ) -> None:
     """Decompose GOAL with an LLM into subtasks, specs and difficulty ladders; write a plan."""
     from leacl.author.llm import LLMClient, LLMConfig, LLMConfigError, LLMError
@@ -44,6 +45,9 @@ def plan(
     from leacl.pipeline import PipelineError, find_scene
     from leacl.plan import save_plan
 
+    if out.exists() and not force:
+        fail(f"{out} already exists; pass --out to write elsewhere, or --force to replace it",
+             code=2)
     if scene is None:
         try:
             scene, _ = find_scene(goal)
