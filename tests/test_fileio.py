@@ -26,7 +26,7 @@ def test_an_alias_bomb_is_refused_fast_and_small(tmp_path):
     assert len(BOMB) < 2048
     tracemalloc.start()
     start = time.perf_counter()
-    with pytest.raises(PlanError, match=r"aliases \(\*name\) are not allowed"):
+    with pytest.raises(PlanError, match=r"aliases \(\*name\) expand to more than 100,000"):
         load_plan(path)
     with pytest.raises(ValueError, match="aliases"):
         TrainConfig.load(path)
@@ -36,11 +36,19 @@ def test_an_alias_bomb_is_refused_fast_and_small(tmp_path):
     assert elapsed < 1.0 and peak < 200 * 2**20, (elapsed, peak)
 
 
-def test_anchors_in_unknown_keys_do_not_expand_either(tmp_path):
+def test_anchors_in_unknown_keys_are_bounded_too(tmp_path):
     path = tmp_path / "config.yaml"
-    path.write_text("steps: 10\nextra: &x [1, 2]\nmore: *x\n")
+    path.write_text("plan: p\nout: o\n" + BOMB.replace("version: 1", ""))
+    start = time.perf_counter()
     with pytest.raises(ValueError, match="aliases"):
         TrainConfig.load(path)
+    assert time.perf_counter() - start < 1.0
+
+
+def test_modest_aliases_are_fine(tmp_path):
+    path = tmp_path / "anchors.yaml"
+    path.write_text("a: &p [1, 2, 3]\nb: *p\nc: *p\n")
+    assert read_yaml(path) == {"a": [1, 2, 3], "b": [1, 2, 3], "c": [1, 2, 3]}
 
 
 def test_oversized_and_non_utf8_files_are_named(tmp_path):

@@ -4,7 +4,8 @@ Every artefact leacl writes (plans, checkpoints, caches, configs) goes through
 :func:`atomic_write_bytes`, so a run killed at any instant leaves only complete files behind; a
 written file gets the mode a plain ``open()`` would give it (the user's umask, or the mode of
 the file it replaces), and a symlink stays a symlink (its target is replaced). Every YAML file
-leacl reads (plans, run configs) goes through :func:`read_yaml`: bounded in size, no aliases.
+leacl reads (plans, run configs) goes through :func:`read_yaml`: bounded in size and in what
+its aliases expand to.
 """
 
 from __future__ import annotations
@@ -53,23 +54,31 @@ def _mode_for(target: Path) -> int:
         return 0o666 & ~umask
 
 
-class _NoAliasLoader(yaml.SafeLoader):
-    """PyYAML's safe loader without aliases (``*name``): an alias can expand a 2 KB file into
-    gigabytes, and no leacl file needs one."""
+MAX_YAML_VALUES = 100_000
+"""Most values a YAML file may stand for once its aliases (``*name``) are expanded: a real plan
+has a few hundred; an alias bomb of 2 KB stands for billions."""
 
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        if self.check_event(yaml.events.AliasEvent):
-            event = self.peek_event()
-            raise yaml.composer.ComposerError(
-                None, None, "aliases (*name) are not allowed here; write the value out",
-                event.start_mark)
-        return super().compose_node(parent, index)
+
+def _expanded_size(node: yaml.Node, memo: dict[int, int]) -> int:
+    """Values ``node`` stands for with every alias expanded (aliases share their node)."""
+    known = memo.get(id(node))
+    if known is not None:
+        return known
+    memo[id(node)] = 1  # a recursive alias counts once rather than looping
+    if isinstance(node, yaml.SequenceNode):
+        size = 1 + sum(_expanded_size(child, memo) for child in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        size = 1 + sum(_expanded_size(k, memo) + _expanded_size(v, memo) for k, v in node.value)
+    else:
+        size = 1
+    memo[id(node)] = min(size, MAX_YAML_VALUES + 1)
+    return memo[id(node)]
 
 
 def read_yaml(path: str | os.PathLike[str], *, max_bytes: int = MAX_YAML_BYTES) -> Any:
     """The YAML document in ``path`` (a UTF-8 byte-order mark is accepted), or a ValueError
-    naming the file and the problem: larger than ``max_bytes``, not UTF-8, an alias, or a
-    syntax error (with its line and column)."""
+    naming the file and the problem: larger than ``max_bytes``, not UTF-8, aliases that expand
+    to more than ``MAX_YAML_VALUES`` values, or a syntax error (with its line and column)."""
     source = Path(path)
     with open(source, "rb") as handle:
         data = handle.read(max_bytes + 1)
@@ -81,6 +90,10 @@ def read_yaml(path: str | os.PathLike[str], *, max_bytes: int = MAX_YAML_BYTES) 
     except UnicodeDecodeError as exc:
         raise ValueError(f"{source}: not UTF-8 text (byte {exc.start})") from None
     try:
-        return yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506  (a SafeLoader subclass)
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None and _expanded_size(node, {}) > MAX_YAML_VALUES:
+            raise ValueError(f"{source}: its aliases (*name) expand to more than "
+                             f"{MAX_YAML_VALUES:,} values; write the values out")
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ValueError(f"{source}: {exc}") from None

@@ -100,7 +100,8 @@ def load_plan(path: str | Path) -> Plan:
     except OSError as err:
         raise PlanError(str(path), [f"cannot read it: {err.strerror or err}"]) from None
     except ValueError as err:
-        raise PlanError(str(path), [str(err).removeprefix(f"{path}: ")]) from None
+        raise PlanError(str(path), [f"cannot read YAML: {str(err).removeprefix(f'{path}: ')}"]
+                        ) from None
     return plan_from_dict(data, source=str(path), base=path.parent)
 
 
