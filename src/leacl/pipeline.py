@@ -32,15 +32,46 @@ class RunReport:
     evaluation: Any  # leacl.train.evaluate.EvalResult
 
 
-def find_scene(goal: str) -> tuple[str, str]:
-    """The catalogue key and language of the LIBERO task that ``goal`` names."""
+@dataclass(frozen=True)
+class SceneMatch:
+    """The LIBERO task a goal names, and the other tasks with the very same language."""
+
+    key: str
+    language: str
+    also: tuple[str, ...] = ()
+
+    def note(self) -> str | None:
+        """What to tell the user when the goal was ambiguous (None when it was not)."""
+        if not self.also:
+            return None
+        return (f"{len(self.also) + 1} LIBERO tasks have this language; using {self.key} "
+                f"(standard suites first). Others: {', '.join(self.also)}; give a task key "
+                "instead of the goal to choose one")
+
+
+def find_scene(goal: str) -> SceneMatch:
+    """The LIBERO task ``goal`` names: a task key (``suite/file.bddl``) as it is, else the
+    exact language match (standard suites first; the others are listed), else a convincing
+    fuzzy one. No match: a PipelineError with the closest tasks as suggestions."""
     from leacl.spec.catalogue import catalogue
 
-    match = catalogue().lookup(goal)
-    if match is None:
-        raise PipelineError(f"no LIBERO task matches {goal!r}; see `leacl tasks --search "
-                            f"{goal!r}` or pass the scene explicitly")
-    return match.entry.key, match.entry.language
+    cat = catalogue()
+    entry = cat.resolve(goal) if goal.endswith(".bddl") or "/" in goal else None
+    if entry is not None:
+        return SceneMatch(entry.key, entry.language)
+    found = cat.search(goal, limit=5)
+    exact = [m for m in found if m.exact]
+    if exact:
+        return SceneMatch(exact[0].entry.key, exact[0].entry.language,
+                          tuple(m.entry.key for m in exact[1:]))
+    match = cat.lookup(goal)
+    if match is not None:
+        return SceneMatch(match.entry.key, match.entry.language)
+    languages = list(dict.fromkeys(m.entry.language for m in found))[:3]
+    close = "; ".join(f'"{language}"' for language in languages)
+    hint = f"; closest: {close}" if close else ""
+    raise PipelineError(f"no LIBERO task matches {goal!r}{hint} (`leacl tasks --search` lists "
+                        "more)")
 
 
 def choose_plan(goal: str, scene: str, out: Path, author: str) -> tuple[Path, str]:
@@ -86,7 +117,7 @@ def run_goal(goal: str, *, out: Path, episodes: int, author: str = "auto",
 
     if episodes < 1:
         raise PipelineError(f"episodes must be >= 1, got {episodes}")
-    scene, _ = find_scene(goal)
+    scene = find_scene(goal).key
     plan_path, used = choose_plan(goal, scene, out, author)
     if on_plan is not None:
         on_plan(scene, plan_path, used)

@@ -78,3 +78,15 @@ def test_cli_reports_a_bad_setting_in_one_line(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         "error: replay_fraction must be in [0, 1), got 2.0"]
     assert not (tmp_path / "run").exists()
+
+
+def test_a_goal_shared_by_several_tasks_is_resolved_and_said():
+    found = find_scene("open the bottom drawer of the cabinet")
+    assert found.key == DRAWER  # standard suites first
+    assert found.also and "give a task key" in found.note()
+    assert find_scene(found.also[0]).key == found.also[0]  # a key picks the other one
+
+
+def test_a_near_miss_gets_suggestions():
+    with pytest.raises(PipelineError, match='closest: "open the top drawer of the cabinet"'):
+        find_scene("open the drawer please now")

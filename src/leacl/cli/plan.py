@@ -50,7 +50,10 @@ def plan(
              code=2)
     if scene is None:
         try:
-            scene, _ = find_scene(goal)
+            found = find_scene(goal)
+            scene = found.key
+            if found.note():
+                typer.echo(f"note: {found.note()}", err=True)
         except PipelineError as err:
             fail(f"{err} (--scene)", code=2)
     try:

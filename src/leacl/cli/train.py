@@ -122,9 +122,11 @@ def run(
 
     with user_errors():
         overrides = _overrides(settings, steps=steps, seed=seed, envs=envs)
+        found = find_scene(goal)
+        if found.note():
+            console.print(f"[yellow]note:[/yellow] {found.note()}", highlight=False)
         if out is None:
-            scene, _ = find_scene(goal)
-            out = Path("runs") / f"{Path(scene).stem}-{datetime.now():%Y%m%d-%H%M%S}"
+            out = Path("runs") / f"{Path(found.key).stem}-{datetime.now():%Y%m%d-%H%M%S}"
         report = run_goal(goal, out=out, episodes=episodes, author=author, overrides=overrides,
                           console=console, on_plan=announce)
     _print_stages(report.training.stages, f"trained {report.training.steps:,} steps in "
@@ -137,7 +139,8 @@ def run(
 
 def _print_stages(stages: list[dict], title: str) -> None:
     table = Table(title=title)
-    for col in ("subtask", "env steps", "episodes", "train success", "held-out", "ended by"):
+    for col in ("subtask", "env steps", "episodes", "train success (every rung)",
+                "held-out (target)", "ended by"):
         table.add_column(col)
     for s in stages:
         rate = f"{s['successes'] / s['episodes']:.2f}" if s["episodes"] else "-"
@@ -145,6 +148,9 @@ def _print_stages(stages: list[dict], title: str) -> None:
         table.add_row(s["name"], f"{s['steps']:,}", str(s["episodes"]), rate, held,
                       s["reason"] or "-")
     console.print(table)
+    console.print("train success counts every training episode, easy rungs and replays "
+                  "included; held-out is the subtask at its target; the chained result below "
+                  "is what counts.", style="dim")
 
 
 def _print_eval(result: Any) -> None:
