@@ -92,6 +92,12 @@ def test_unclosed_paren_names_where_it_opened():
     assert any("opened at 2:3" in m for m in messages)
 
 
+def test_a_byte_order_mark_is_named():
+    result = parse_bytes(b"\xef\xbb\xbf(define (problem P))", "x.bddl")
+    assert codes(result) == ["byte-order-mark"]
+    assert "BOM" in result.diagnostics[0].message and "without BOM" in result.diagnostics[0].hint
+
+
 def test_non_utf8_bytes_are_located():
     data = b"(define (problem P)\n  (:language caf\xe9)\n)"
     result = parse_bytes(data, "x.bddl")

@@ -73,7 +73,13 @@ def parse(text: str, file: str = "") -> ParseResult:
 
 
 def parse_bytes(data: bytes, file: str = "") -> ParseResult:
-    """Decode as UTF-8 (reporting the first bad byte's line:col) and read."""
+    """Decode as UTF-8 (reporting the first bad byte's line:col) and read. A UTF-8 byte-order
+    mark is an error of its own: LIBERO's parser reads it as part of the first token."""
+    if data.startswith(b"\xef\xbb\xbf"):
+        diag = Diagnostic("byte-order-mark", "the file starts with a UTF-8 byte-order mark "
+                          "(BOM), which LIBERO's BDDL parser cannot read", Span(1, 1, 1, 2),
+                          "save the file as UTF-8 without BOM", file=file)
+        return ParseResult(None, [diag], file)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
