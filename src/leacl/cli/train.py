@@ -25,7 +25,7 @@ _SET_HELP = ("Any training setting as KEY=VALUE, repeatable (e.g. --set replay_f
 
 
 def _flag_help(text: str, name: str) -> str:
-    return f"{text} [default: {getattr(TrainConfig, name)}]"
+    return f"{text} (default: {getattr(TrainConfig, name)})"
 
 
 def _overrides(settings: list[str], **flags: Any) -> dict[str, Any]:
@@ -49,7 +49,7 @@ def train(
     envs: int = typer.Option(None, "--envs", help=_flag_help(
         "Envs stepped in lockstep (each PPO update sees n_steps of each).", "envs")),
     envs_per_worker: int = typer.Option(None, "--envs-per-worker", help="Envs per worker "
-                                        "process [default: spread over the CPU cores]."),
+                                        "process (default: spread over the CPU cores)."),
     method: str = typer.Option(None, "--method", help=_flag_help(
         f"One of {', '.join(METHODS)}.", "method")),
     settings: list[str] = typer.Option([], "--set", help=_SET_HELP),
