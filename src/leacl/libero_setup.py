@@ -2,7 +2,8 @@
 
 Upstream LIBERO asks for a config path with `input()` on first import; some packagings do not,
 but all of them honour `LIBERO_CONFIG_PATH`. We point it at a leacl-owned folder and write the
-config there once, so headless jobs (CI, training workers) can never hang on a prompt.
+config there (rewritten when it names another environment's LIBERO, e.g. after a new virtual
+environment), so headless jobs (CI, training workers) can never hang on a prompt.
 """
 
 from __future__ import annotations
@@ -10,8 +11,9 @@ from __future__ import annotations
 import os
 from importlib.util import find_spec
 from pathlib import Path
+from typing import Any
 
-from leacl.fileio import atomic_write_text
+from leacl.fileio import atomic_write_text, read_yaml
 
 DEFAULT_CONFIG_DIR = Path.home() / ".config" / "leacl" / "libero"
 
@@ -49,14 +51,25 @@ def prepare_libero() -> Path:
     os.environ.setdefault("MUJOCO_GL", "egl")
     os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
     config_file = config_dir / "config.yaml"
-    if not config_file.is_file():
+    root = libero_package_root()
+    paths = {
+        "benchmark_root": str(root),
+        "bddl_files": str(root / "bddl_files"),
+        "init_states": str(root / "init_files"),
+    }
+    if _recorded_paths(config_file) != paths:  # absent, or left by another environment
         import yaml
 
-        root = libero_package_root()
-        paths = {
-            "benchmark_root": str(root),
-            "bddl_files": str(root / "bddl_files"),
-            "init_states": str(root / "init_files"),
-        }
         atomic_write_text(config_file, yaml.safe_dump(paths))
     return config_dir
+
+
+def _recorded_paths(config_file: Path) -> dict[str, Any] | None:
+    """The three paths a LIBERO config names, or None if it is missing or unreadable."""
+    try:
+        data = read_yaml(config_file)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict):
+        return None
+    return {k: data.get(k) for k in ("benchmark_root", "bddl_files", "init_states")}

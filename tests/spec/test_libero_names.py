@@ -60,3 +60,20 @@ def test_virtual_site_bodies_exist_in_the_assets(libero_objects):
         tree = ET.parse(Path(obj.file))
         bodies = {b.get("name") for b in tree.iter("body")}
         assert site.body in bodies, (site.category, site.body)
+
+
+def test_a_config_left_by_another_environment_is_rewritten(tmp_path, monkeypatch):
+    import yaml
+
+    from leacl.libero_setup import libero_package_root
+
+    monkeypatch.setenv("LIBERO_CONFIG_PATH", str(tmp_path))
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(
+        {"benchmark_root": "/old/venv/libero", "bddl_files": "/old/venv/libero/bddl_files",
+         "init_states": "/old/venv/libero/init_files"}))
+    prepare_libero()
+    written = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    assert written["benchmark_root"] == str(libero_package_root())
+    before = (tmp_path / "config.yaml").stat().st_mtime_ns
+    prepare_libero()  # already right: left alone
+    assert (tmp_path / "config.yaml").stat().st_mtime_ns == before
