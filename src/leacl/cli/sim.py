@@ -6,6 +6,8 @@ import json
 
 import typer
 
+from leacl.cli.errors import user_errors
+
 app = typer.Typer(help="Fast LIBERO simulator tools.", no_args_is_help=True)
 
 
@@ -24,7 +26,8 @@ def bench(
     from leacl.sim.bench import BenchConfig, format_markdown, run_bench
     from leacl.sim.scene import BENCHMARK_SCENES
 
-    cfg = BenchConfig(scenes=tuple(scene) if scene else tuple(BENCHMARK_SCENES), steps=steps,
-                      rounds=rounds, vec_scene=vec_scene or None)
-    result = run_bench(cfg, progress=lambda msg: typer.echo(f"[bench] {msg}", err=True))
+    with user_errors():
+        cfg = BenchConfig(scenes=tuple(scene) if scene else tuple(BENCHMARK_SCENES),
+                          steps=steps, rounds=rounds, vec_scene=vec_scene or None)
+        result = run_bench(cfg, progress=lambda msg: typer.echo(f"[bench] {msg}", err=True))
     typer.echo(json.dumps(result.to_dict(), indent=2) if as_json else format_markdown(result))

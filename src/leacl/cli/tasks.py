@@ -23,8 +23,9 @@ def tasks(
     """List LIBERO tasks, or find the scene for a goal such as "open the bottom drawer"."""
     cat = catalogue()
     if suite is not None and suite not in cat.suites:
-        raise typer.BadParameter(f"unknown suite {suite!r}; known: {', '.join(cat.suites)}",
-                                 param_hint="--suite")
+        fail(f"unknown suite {suite!r} (--suite); known: {', '.join(cat.suites)}", code=2)
+    if limit < 1:
+        fail(f"--limit must be >= 1, got {limit}", code=2)
     rows: list[tuple[Any, float | None]]
     if search:
         try:

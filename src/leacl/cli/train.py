@@ -124,7 +124,8 @@ def run(
         overrides = _overrides(settings, steps=steps, seed=seed, envs=envs)
         found = find_scene(goal)
         if found.note():
-            console.print(f"[yellow]note:[/yellow] {found.note()}", highlight=False)
+            console.print(f"[yellow]note:[/yellow] {found.note()}", highlight=False,
+                          soft_wrap=True)
         if out is None:
             out = Path("runs") / f"{Path(found.key).stem}-{datetime.now():%Y%m%d-%H%M%S}"
         report = run_goal(goal, out=out, episodes=episodes, author=author, overrides=overrides,

@@ -41,6 +41,13 @@ class BenchConfig:
     vec_steps: int = 600
     seed: int = 0
 
+    def __post_init__(self) -> None:
+        for name in ("steps", "rounds", "resets", "vec_steps"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not self.scenes:
+            raise ValueError("give at least one scene")
+
 
 @dataclass
 class SceneResult:

@@ -173,7 +173,7 @@ def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[Trai
         raise FileNotFoundError(f"{run_dir} has no complete checkpoint to resume from{reason}")
     for note in skipped:
         console.print(f"[yellow]note:[/yellow] skipped checkpoint {note}; resuming from "
-                      f"{ckpt.name}", highlight=False)
+                      f"{ckpt.name}", highlight=False, soft_wrap=True)
     saved = TrainConfig.load(run_dir / "config.yaml")
     config = replace(saved, out=str(run_dir))
     progress = read_checkpoint(ckpt)[2]
