@@ -89,11 +89,16 @@ def read_yaml(path: str | os.PathLike[str], *, max_bytes: int = MAX_YAML_BYTES) 
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{source}: not UTF-8 text (byte {exc.start})") from None
+    loader = yaml.SafeLoader(text)
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        if node is not None and _expanded_size(node, {}) > MAX_YAML_VALUES:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}) > MAX_YAML_VALUES:
             raise ValueError(f"{source}: its aliases (*name) expand to more than "
                              f"{MAX_YAML_VALUES:,} values; write the values out")
-        return yaml.safe_load(text)
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise ValueError(f"{source}: {exc}") from None
+    finally:
+        loader.dispose()

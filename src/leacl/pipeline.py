@@ -107,17 +107,18 @@ def choose_plan(goal: str, scene: str, out: Path, author: str) -> tuple[Path, st
 
 def run_goal(goal: str, *, out: Path, episodes: int, author: str = "auto",
              overrides: dict[str, Any] | None = None, console: Any = None,
-             on_plan: Any = None) -> RunReport:
-    """Find the scene for ``goal``, take its plan, train (``TrainConfig`` defaults, then
-    ``overrides``) into ``out`` and evaluate ``episodes`` chained episodes. ``on_plan(scene,
-    plan_path, author)`` is called once the plan is known, before training starts."""
+             on_plan: Any = None, scene: str | None = None) -> RunReport:
+    """Find the scene for ``goal`` (unless ``scene`` gives its key), take its plan, train
+    (``TrainConfig`` defaults, then ``overrides``) into ``out`` and evaluate ``episodes``
+    chained episodes. ``on_plan(scene, plan_path, author)`` is called once the plan is known,
+    before training starts."""
     from leacl.train.config import TrainConfig
     from leacl.train.evaluate import evaluate_run
     from leacl.train.trainer import train
 
     if episodes < 1:
         raise PipelineError(f"episodes must be >= 1, got {episodes}")
-    scene = find_scene(goal).key
+    scene = scene or find_scene(goal).key
     plan_path, used = choose_plan(goal, scene, out, author)
     if on_plan is not None:
         on_plan(scene, plan_path, used)

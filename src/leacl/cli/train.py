@@ -129,7 +129,7 @@ def run(
         if out is None:
             out = Path("runs") / f"{Path(found.key).stem}-{datetime.now():%Y%m%d-%H%M%S}"
         report = run_goal(goal, out=out, episodes=episodes, author=author, overrides=overrides,
-                          console=console, on_plan=announce)
+                          console=console, on_plan=announce, scene=found.key)
     _print_stages(report.training.stages, f"trained {report.training.steps:,} steps in "
                   f"{report.training.wall_s:.0f} s")
     _print_eval(report.evaluation)

@@ -264,14 +264,10 @@ class LiberoVecEnv(VecEnv):
         spaces = []
         for w in range(len(self._firsts)):
             try:
-                status, payload = _split(self._recv_raw(w))
+                spaces.extend(pickle.loads(_payload(self._recv_raw(w))))
             except WorkerError:
                 self._terminate()
                 raise
-            if status != _OK:
-                self._terminate()
-                raise WorkerError(pickle.loads(payload))
-            spaces.extend(pickle.loads(payload))
         observation_space, action_space, render_mode = spaces[0]
         if not isinstance(observation_space, gym.spaces.Box):
             self._terminate()
@@ -324,9 +320,7 @@ class LiberoVecEnv(VecEnv):
         infos: list[dict[str, Any]] = [
             {"is_success": s, "sim_unstable": u} for s, u in zip(success, unstable, strict=True)]
         for reply in replies:
-            status, payload = _split(reply)
-            if status != _OK:
-                raise WorkerError(pickle.loads(payload))
+            payload = _payload(reply)
             if not payload:
                 continue
             for i, info, reset_info in pickle.loads(payload):
@@ -413,12 +407,10 @@ class LiberoVecEnv(VecEnv):
             by_worker.setdefault(self._worker_of[i], []).append(i)
         for w, envs in by_worker.items():
             self._send_raw(w, _CALL + self._pack(w, (cmd, envs, data)))
-        replies = {w: _split(self._recv_raw(w)) for w in by_worker}
+        replies = {w: self._recv_raw(w) for w in by_worker}
         results: dict[int, Any] = {}
-        for w, (status, payload) in replies.items():
-            if status != _OK:
-                raise WorkerError(pickle.loads(payload))
-            results.update(zip(by_worker[w], pickle.loads(payload), strict=True))
+        for w, reply in replies.items():
+            results.update(zip(by_worker[w], pickle.loads(_payload(reply)), strict=True))
         return [results[i] for i in targets]
 
     def _send_call(self, i: int, cmd: str, data: Any) -> None:
@@ -426,10 +418,7 @@ class LiberoVecEnv(VecEnv):
         self._send_raw(w, _CALL + self._pack(w, (cmd, [i], data)))
 
     def _recv_call(self, i: int) -> Any:
-        status, payload = _split(self._recv_raw(self._worker_of[i]))
-        if status != _OK:
-            raise WorkerError(pickle.loads(payload))
-        return pickle.loads(payload)[0]
+        return pickle.loads(_payload(self._recv_raw(self._worker_of[i])))[0]
 
     def _pack(self, w: int, payload: Any) -> bytes:
         """Pickle ``payload`` with worker ``w``'s deferred calls (which it runs first)."""
@@ -463,8 +452,11 @@ class LiberoVecEnv(VecEnv):
         return error
 
 
-def _split(message: bytes) -> tuple[bytes, bytes]:
-    return message[:1], message[1:]
+def _payload(reply: bytes) -> bytes:
+    """A worker's reply without its status byte; a reported exception raises ``WorkerError``."""
+    if reply[:1] != _OK:
+        raise WorkerError(pickle.loads(reply[1:]))
+    return reply[1:]
 
 
 def _make_libero_env(kwargs: dict[str, Any]) -> gym.Env:

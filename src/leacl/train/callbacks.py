@@ -146,9 +146,9 @@ class CurriculumCallback(BaseCallback):
         cur = self.curriculum
         return "done" if cur.finished else f"{cur.stage + 1}/{len(cur.stages)} {cur.current.name}"
 
-    def progress_dict(self) -> dict[str, Any]:
-        """What a checkpoint's ``progress.json`` holds."""
-        return {"steps": self.num_timesteps, "stage_start": self.stage_start,
+    def progress_dict(self, steps: int) -> dict[str, Any]:
+        """What a checkpoint's ``progress.json`` holds, at ``steps`` env steps."""
+        return {"steps": steps, "stage_start": self.stage_start,
                 "stage": self.curriculum.stage, "finished": self.curriculum.finished,
                 "records": [r.as_dict() for r in self.curriculum.records]}
 
@@ -177,10 +177,8 @@ class CheckpointCallback(BaseCallback):
         """Write a checkpoint now (``model``: when called outside ``learn``)."""
         model = model or self.model
         cur = self._cur.curriculum
-        progress = self._cur.progress_dict()
-        progress["steps"] = model.num_timesteps
         save_checkpoint(self.run_dir, model.num_timesteps, model, cur.state_dict(),
-                        cur.buffers_arrays(), progress)
+                        cur.buffers_arrays(), self._cur.progress_dict(model.num_timesteps))
         atomic_write_text(self.run_dir / "history.json", json.dumps(self._cur.history))
         self._last = model.num_timesteps
 

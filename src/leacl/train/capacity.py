@@ -49,11 +49,8 @@ def needed_gb(envs: int, per_worker: int, eval_workers: int) -> float:
 
 
 def check_env_count(envs: int, per_worker: int, eval_workers: int) -> None:
-    """Raise ``ValueError`` (with the limit) for env counts this machine cannot run."""
-    if envs < 1:
-        raise ValueError(f"envs must be >= 1, got {envs}")
-    if per_worker < 1:
-        raise ValueError(f"envs_per_worker must be >= 1, got {per_worker}")
+    """Raise ``ValueError`` (with the limit) for env counts this machine cannot hold (counts
+    below 1 are refused by ``TrainConfig``)."""
     have = available_gb()
     need = needed_gb(envs, per_worker, eval_workers)
     if have is not None and need > have:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import pickle
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -114,28 +114,27 @@ class EpisodePool:
         """Each (spec, seed) as one greedy episode on ``make_episode_env(*env_args)``;
         (success, end state on success) in input order."""
         blob = pickle.dumps(policy)
-        parts = _chunks(len(items), self.workers)
-        futures = [self._pool().submit(_stage_chunk, env_args, blob, [items[i] for i in part])
-                   for part in parts]
-        out: list[tuple[bool, np.ndarray | None]] = [(False, None)] * len(items)
-        for part, future in zip(parts, futures, strict=True):
-            for i, result in zip(part, future.result(), strict=True):
-                out[i] = result
-        return out
+        return self._map(len(items), lambda part: (_stage_chunk, env_args, blob,
+                                                   [items[i] for i in part]))
 
     def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any], n: int,
                          seed: int, *, exact_starts: bool = True) -> list[ChainedEpisode]:
         """The ``n`` chained episodes of ``ChainedEvaluator(*evaluator_args).episodes(...)``,
         in episode order (no frames)."""
         blob, args = pickle.dumps(policy), pickle.dumps(evaluator_args)
+        return self._map(n, lambda part: (_chain_chunk, args, blob, n, seed, exact_starts,
+                                          part))
+
+    def _map(self, n: int, call_for: Callable[[list[int]], tuple[Any, ...]]) -> list[Any]:
+        """Items ``0..n-1`` dealt over the workers; ``call_for(part)`` is ``(fn, *args)`` whose
+        result lists the part's items in order. The results come back in item order."""
         parts = _chunks(n, self.workers)
-        futures = [self._pool().submit(_chain_chunk, args, blob, n, seed, exact_starts, part)
-                   for part in parts]
-        out: list[ChainedEpisode | None] = [None] * n
+        futures = [self._pool().submit(*call_for(part)) for part in parts]
+        out: list[Any] = [None] * n
         for part, future in zip(parts, futures, strict=True):
-            for e, episode in zip(part, future.result(), strict=True):
-                out[e] = episode
-        return [episode for episode in out if episode is not None]
+            for i, result in zip(part, future.result(), strict=True):
+                out[i] = result
+        return out
 
     def close(self) -> None:
         if self._executor is not None:

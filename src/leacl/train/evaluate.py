@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -19,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from leacl.fileio import atomic_write_text
+from leacl.train.capacity import cpu_cores
 from leacl.train.chain import ChainedEpisode, ChainedEvaluator, greedy_policy
 from leacl.train.checkpoint import latest_checkpoint, load_run
 from leacl.train.episode_pool import EpisodePool
@@ -118,7 +118,7 @@ def _episodes(model: Any, plan: Any, stages: list[Any], n: int, seed: int, video
                 return list(evaluator.episodes(greedy_policy(model), n, seed, record=video))
             finally:
                 evaluator.close()
-        pool = EpisodePool(workers or os.cpu_count() or 1)
+        pool = EpisodePool(workers or cpu_cores())
         try:
             return pool.chained_episodes(model.policy, (plan, stages, GoalEncoder(stages)), n,
                                          seed)
