@@ -4,10 +4,14 @@ Upstream LIBERO asks for a config path with `input()` on first import; some pack
 but all of them honour `LIBERO_CONFIG_PATH`. We point it at a leacl-owned folder and write the
 config there (rewritten when it names another environment's LIBERO, e.g. after a new virtual
 environment), so headless jobs (CI, training workers) can never hang on a prompt.
+
+robosuite (which LIBERO imports) warns on import that no private macro file exists; leacl uses
+robosuite's default macros on purpose, so that notice is filtered out of robosuite's logger.
 """
 
 from __future__ import annotations
 
+import logging
 import os
 from importlib.util import find_spec
 from pathlib import Path
@@ -16,6 +20,12 @@ from typing import Any
 from leacl.fileio import atomic_write_text, read_yaml
 
 DEFAULT_CONFIG_DIR = Path.home() / ".config" / "leacl" / "libero"
+ROBOSUITE_LOGGER = "robosuite_logs"
+
+
+def _not_macro_notice(record: logging.LogRecord) -> bool:
+    """False for robosuite's 'No private macro file found!' lines (three per process)."""
+    return "macro file" not in record.getMessage() and "setup_macros" not in record.getMessage()
 
 
 def libero_package_root() -> Path:
@@ -47,6 +57,7 @@ def prepare_libero() -> Path:
 
     Idempotent and cheap; call it before the first `import libero.libero.envs`.
     """
+    logging.getLogger(ROBOSUITE_LOGGER).addFilter(_not_macro_notice)  # added once
     config_dir = Path(os.environ.setdefault("LIBERO_CONFIG_PATH", str(DEFAULT_CONFIG_DIR)))
     os.environ.setdefault("MUJOCO_GL", "egl")
     os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])

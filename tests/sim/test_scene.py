@@ -64,3 +64,14 @@ def test_any_problem_class_builds_indexes_and_steps(bddl: str) -> None:
 def test_resolve_bddl_rejects_unknown_names() -> None:
     with pytest.raises(FileNotFoundError, match="drawer"):
         resolve_bddl("no_such_task.bddl")
+
+
+def test_building_a_scene_prints_no_robosuite_macro_notice():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", "from leacl.sim.scene import Scene; "
+                          "Scene.build('drawer'); print('built')"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "built" in out.stdout, out.stderr
+    assert "macro" not in out.stdout + out.stderr

@@ -71,3 +71,30 @@ def test_vocabulary_lists_every_predicate():
     assert result.exit_code == 0
     for name in predicate_names():
         assert f"`({name}" in result.output
+
+
+def _commented(drawer_text: str) -> str:
+    lines = drawer_text.splitlines()
+    goal = next(i for i, line in enumerate(lines) if "(Open " in line)
+    lines[goal] += "  ; the target state"
+    lines.insert(goal, "; why this goal")
+    return "; header\n" + "\n".join(lines) + "\n; footer\n"
+
+
+def test_fmt_write_keeps_comments_mode_and_symlink(tmp_path, drawer_text):
+    target = tmp_path / "real.bddl"
+    target.write_text(_commented(drawer_text))
+    target.chmod(0o640)
+    link = tmp_path / "link.bddl"
+    link.symlink_to(target)
+    assert runner.invoke(app, ["spec", "fmt", str(link), "--write"]).exit_code == 0
+    text = target.read_text()
+    assert link.is_symlink() and (target.stat().st_mode & 0o777) == 0o640
+    assert parse(text).unwrap() == parse(drawer_text).unwrap()
+    lines = text.splitlines()
+    assert lines[0] == "; header" and lines[-1] == "; footer"
+    goal = next(i for i, line in enumerate(lines) if "(Open " in line)
+    assert lines[goal].endswith("  ; the target state")
+    assert lines[goal - 1].strip() == "; why this goal"
+    # Formatting is idempotent: a second pass changes nothing.
+    assert runner.invoke(app, ["spec", "fmt", str(target)]).output == text

@@ -122,3 +122,11 @@ def test_deep_nesting_is_bounded_and_fast():
 def test_missing_file_is_a_diagnostic(tmp_path):
     result = load(tmp_path / "nope.bddl")
     assert codes(result) == ["unreadable"]
+
+
+def test_a_number_too_large_for_a_float_is_an_error_not_infinity():
+    from leacl.spec.reader import parse_formula
+
+    formula, diagnostics = parse_formula("(Lift plate_1 kitchen_table 1e309)")
+    assert [d.code for d in diagnostics] == ["number-out-of-range"]
+    assert diagnostics[0].span.col == 29

@@ -8,6 +8,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from leacl.spec.comments import keep_comments
 from leacl.spec.diagnostics import Diagnostic, Severity
 from leacl.spec.printer import format_formula, format_problem
 from leacl.spec.reader import load
@@ -54,13 +55,14 @@ def fmt(
     file: Path = typer.Argument(..., help="BDDL file to format."),
     write: bool = typer.Option(False, "--write", "-w", help="Rewrite the file in place."),
 ) -> None:
-    """Print the canonical text of a spec (or rewrite it with --write)."""
+    """Print the canonical text of a spec (or rewrite it with --write); `;` comments are kept
+    next to the code they annotate."""
     result = load(file)
     if not result.ok:
         for diag in result.diagnostics:
             typer.echo(diag.format(), err=True)
         raise typer.Exit(1)
-    text = format_problem(result.unwrap())
+    text = keep_comments(file.read_text(encoding="utf-8"), format_problem(result.unwrap()))
     if write:
         from leacl.fileio import atomic_write_text
 

@@ -7,6 +7,7 @@ name checks are the validator's job (`leacl.spec.validate`); this module only ch
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -354,8 +355,18 @@ class _Builder:
                 self.error("not-a-number", f"expected a number in {head}", item.span,
                            "write a decimal number such as 0.25")
                 return None
+            if not self._finite(item):
+                return None
             out.append(float(item.text))
         return tuple(out)
+
+    def _finite(self, atom: SAtom) -> bool:
+        """A number literal must fit a float: `1e309` would silently become infinity."""
+        if math.isfinite(float(atom.text)):
+            return True
+        self.error("number-out-of-range", f"{atom.text} is too large for a number",
+                   atom.span, "write a value of ordinary size (a distance in metres, a fraction)")
+        return False
 
     # --- formulas ---------------------------------------------------------------------
 
@@ -390,6 +401,8 @@ class _Builder:
                 self.error("nested-in-atom", f"argument of {head.text} is an expression; "
                            "predicate arguments are names or numbers", item.span,
                            "combine formulas with (And ...), (Or ...) or (Not ...) instead")
+                continue
+            if NUMBER_RE.fullmatch(item.text) and not self._finite(item):
                 continue
             args.append(_argument(item))
         known = lookup(head.text)

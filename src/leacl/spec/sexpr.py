@@ -37,6 +37,16 @@ class SList:
 SNode = SAtom | SList
 
 
+@dataclass(frozen=True)
+class Comment:
+    """A `;` comment: its text (from `;` to the end of the line) and whether code precedes it
+    on its line (`trailing`) or it stands on a line of its own."""
+
+    text: str
+    span: Span
+    trailing: bool
+
+
 def read(text: str, *, max_depth: int = MAX_DEPTH) -> tuple[list[SNode], list[Diagnostic]]:
     """Read all top-level forms of `text`; return them and what went wrong while reading."""
     if len(text) > MAX_CHARS:
@@ -51,6 +61,24 @@ def read(text: str, *, max_depth: int = MAX_DEPTH) -> tuple[list[SNode], list[Di
     return _Reader(text, max_depth).read_all()
 
 
+def tokens(text: str) -> tuple[list[SAtom], list[Comment]]:
+    """Every atom of `text` in reading order and every comment, for layout-aware tools
+    (`leacl.spec.comments`). Empty lists for input `read` would refuse."""
+    if len(text) > MAX_CHARS:
+        return [], []
+    reader = _Reader(text, MAX_DEPTH)
+    forms, _ = reader.read_all()
+    atoms: list[SAtom] = []
+    pending: list[SNode] = list(reversed(forms))
+    while pending:
+        node = pending.pop()
+        if isinstance(node, SAtom):
+            atoms.append(node)
+        else:
+            pending.extend(reversed(node.items))
+    return atoms, reader.comments
+
+
 class _Reader:
     def __init__(self, text: str, max_depth: int):
         self.text = text
@@ -59,6 +87,8 @@ class _Reader:
         self.line = 1
         self.col = 1
         self.diagnostics: list[Diagnostic] = []
+        self.comments: list[Comment] = []
+        self._code_line = 0  # the last line that held a parenthesis or an atom
 
     def read_all(self) -> tuple[list[SNode], list[Diagnostic]]:
         # An explicit stack instead of recursion: depth is bounded by policy, not by Python.
@@ -70,6 +100,7 @@ class _Reader:
             if self.pos >= len(self.text):
                 break
             ch = self.text[self.pos]
+            self._code_line = self.line
             if ch == "(":
                 if len(stack) >= self.max_depth:
                     # Stop here: the rest of a runaway nest only costs time to read.
@@ -135,7 +166,12 @@ class _Reader:
                 self._advance(1)
             elif ch == ";":
                 end = text.find("\n", self.pos)
-                self._advance((len(text) if end < 0 else end) - self.pos)
+                end = len(text) if end < 0 else end
+                line, col = self.line, self.col
+                self.comments.append(Comment(text[self.pos : end].rstrip(),
+                                             Span(line, col, line, col + end - self.pos),
+                                             trailing=self._code_line == line))
+                self._advance(end - self.pos)
             else:
                 return
 
