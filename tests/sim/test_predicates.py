@@ -23,12 +23,8 @@ import pytest
 
 from leacl.libero_setup import bddl_root, prepare_libero
 from leacl.sim import geometry
-from leacl.sim.predicates import (
-    _BUILDERS,
-    TABLE_TOP_Z,
-    CompiledFormula,
-    compile_formula,
-)
+from leacl.sim.names import TABLE_TOP_Z
+from leacl.sim.predicates import _BUILDERS, CompiledFormula, compile_formula
 from leacl.sim.robot import ARM_JOINTS, PANDA_INIT_QPOS
 from leacl.spec.diagnostics import SpecError
 from leacl.spec.libero_names import WORKSPACE_FIXTURES

@@ -351,3 +351,26 @@ def test_unconstructible_literal_names_it_and_lists_the_constructible_ones(drawe
 def test_constructible_families_match_the_vocabulary() -> None:
     """The validator lets exactly these predicates into :init; the sampler must build them all."""
     assert set(samplers.CONSTRUCTIBLE) == {p.name for p in PREDICATES if p.init_realizable}
+
+
+def test_samplers_goals_and_instances_share_one_name_resolver(drawer) -> None:
+    from leacl.sim.instances import InstanceApplier
+    from leacl.spec.model import Name
+
+    scene, flat = drawer
+    sampler = samplers.sampler_for(scene)
+    resolver = sampler.resolver
+    assert InstanceApplier(scene)._resolver is resolver
+    # The point Reach aims at is the place the predicate measures from, for every kind of name.
+    state.soft_reset(scene, flat)
+    for name in ("wooden_cabinet_1", "wooden_cabinet_1_bottom_region",
+                 "wooden_cabinet_1_bottom_handle"):
+        point = sampler._point(name, f"(Reach {name})")(scene.data)
+        assert np.array_equal(point, resolver.place(Name(name)).box.position(scene.data))
+    other = Scene.build("mug")
+    try:
+        with pytest.raises(ValueError, match="another model"):
+            compile_formula(literal("(Open wooden_cabinet_1_bottom_region)"), other.model,
+                            sampler.problem, resolver=resolver)
+    finally:
+        other.close()

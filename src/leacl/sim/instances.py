@@ -28,14 +28,17 @@ class InstanceApplier:
 
     def __init__(self, scene: Scene):
         self.scene = scene
-        self.problem = sampler_for(scene).problem
+        sampler = sampler_for(scene)
+        self.problem = sampler.problem
+        self._resolver = sampler.resolver
         self._goals: OrderedDict[Formula, CompiledFormula] = OrderedDict()
 
     def compiled(self, goal: Formula) -> CompiledFormula:
         """The goal compiled against this scene (raises `SpecError` if it does not fit)."""
         found = self._goals.get(goal)
         if found is None:
-            found = compile_formula(goal, self.scene.model, self.problem)
+            found = compile_formula(goal, self.scene.model, self.problem,
+                                    resolver=self._resolver)
             self._goals[goal] = found
             if len(self._goals) > _CACHE_SIZE:
                 self._goals.popitem(last=False)

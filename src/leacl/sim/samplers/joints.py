@@ -11,7 +11,7 @@ import numpy as np
 from leacl.sim.geometry import body_geoms, subtree_bodies
 from leacl.sim.predicates import CompiledFormula
 from leacl.sim.samplers.base import ConstructionError, _Constructor
-from leacl.spec.vocabulary import ARTICULATIONS
+from leacl.spec.model import Name
 
 if TYPE_CHECKING:
     from leacl.sim.samplers.sampler import InitSampler
@@ -42,53 +42,41 @@ class _JointConstructor(_Constructor):
     edges of LIBERO's open/close ranges) toward the active side: one mapped joint, chosen at
     random, is drawn there. Close(x, f) = not Open(x, 1−f) needs *every* joint on the rest side
     of ``(1−f)·active + f·rest``; the one-argument stock forms use LIBERO's own thresholds. The
-    mapping is LIBERO's: a fixture's joints, or a region's ``SiteObject.joints``.
+    mapping is the goal predicates' (`NameResolver.joints`, LIBERO's site→joint mapping).
     """
 
     def __init__(self, sampler: InitSampler, family: str, text: str, test: CompiledFormula,
                  name: str, fraction: float | None):
         super().__init__(family, text, test)
         self._sampler = sampler
-        scene = sampler.scene
-        model, index = scene.model, scene.index
+        model = sampler.scene.model
+        rule = sampler.resolver.joints(Name(name))
         owner = sampler.names.articulation_of(name)
         assert owner is not None  # compile_formula validated an ARTICULATED argument
-        if name == owner:
-            joints = list(index.fixtures[owner].articulations)
-        else:
-            joints = list(getattr(scene.problem.object_sites_dict[name], "joints", None) or [])
-        if not joints:
+        if rule.joint_ids.size == 0:
             raise ConstructionError(text, f"LIBERO maps '{name}' to no joint, so nothing can "
                                     f"make it hold; name the fixture '{owner}' or a region that "
                                     "carries a joint")
-        art = ARTICULATIONS[sampler.names.fixtures[owner]]
-        decreasing = max(art.active_range) <= min(art.rest_range)
-        active_inner = max(art.active_range) if decreasing else min(art.active_range)
-        rest_inner = min(art.rest_range) if decreasing else max(art.rest_range)
         self._any = family in ("Open", "TurnOn")
-        if fraction is None:
-            threshold = active_inner if self._any else rest_inner
-        elif self._any:
-            threshold = fraction * active_inner + (1.0 - fraction) * rest_inner
-        else:
-            threshold = (1.0 - fraction) * active_inner + fraction * rest_inner
+        threshold = rule.threshold(self._any, fraction)
         # Which side of the threshold satisfies the literal: active side for Open/TurnOn.
-        low_side = decreasing if self._any else not decreasing
+        low_side = rule.decreasing if self._any else not rule.decreasing
         self._intervals: list[_JointInterval] = []
-        for joint in joints:
-            ref = index.articulations[joint]
-            lo, hi = ref.range
+        for joint in rule.joint_ids:
+            lo, hi = (float(v) for v in model.jnt_range[joint])
             low, high = (lo, min(hi, threshold)) if low_side else (max(lo, threshold), hi)
             if low >= high:
-                raise ConstructionError(text, f"threshold {threshold:g} of joint '{joint}' is "
-                                        f"outside its range [{lo:g}, {hi:g}]")
-            self._intervals.append(_JointInterval(ref.qpos_adr, ref.dof_adr, low, high))
+                joint_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, int(joint))
+                raise ConstructionError(text, f"threshold {threshold:g} of joint '{joint_name}' "
+                                        f"is outside its range [{lo:g}, {hi:g}]")
+            self._intervals.append(_JointInterval(int(model.jnt_qposadr[joint]),
+                                                  int(model.jnt_dofadr[joint]), low, high))
         moved = np.zeros(model.nbody, dtype=bool)
-        for joint in joints:
-            joint_body = int(model.jnt_bodyid[index.articulations[joint].joint_id])
-            moved |= subtree_bodies(model, joint_body)
+        for joint in rule.joint_ids:
+            moved |= subtree_bodies(model, int(model.jnt_bodyid[joint]))
         self._moved_geoms = body_geoms(model, moved)
-        self._owner_geoms = body_geoms(model, subtree_bodies(model, index.fixtures[owner].body_id))
+        owner_body = sampler.resolver.entity_body(Name(owner))
+        self._owner_geoms = body_geoms(model, subtree_bodies(model, owner_body))
 
     def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
         m, d = self._sampler.scene.model, self._sampler.scene.data

@@ -11,6 +11,7 @@ import numpy as np
 
 from leacl.sim import state
 from leacl.sim.geometry import body_geoms, subtree_bodies
+from leacl.sim.names import NameResolver
 from leacl.sim.predicates import MIN_TOLERANCE, compile_formula
 from leacl.sim.samplers.base import (
     _ORDER,
@@ -29,7 +30,7 @@ from leacl.spec.model import Atom, Formula, Name, Not, Number, Problem
 from leacl.spec.printer import format_formula
 from leacl.spec.reader import load_problem
 from leacl.spec.validate import SceneNames, bind_arguments
-from leacl.spec.vocabulary import PREDICATES, ArgKind, lookup, virtual_sites_for
+from leacl.spec.vocabulary import PREDICATES, ArgKind, lookup
 
 
 def constructible_signatures() -> list[str]:
@@ -65,6 +66,8 @@ class InitSampler:
         self.scene = scene
         self.problem = problem if problem is not None else load_problem(scene.index.bddl_path)
         self.names = SceneNames.of(self.problem)
+        self.resolver = NameResolver(scene.model, self.problem)
+        """The names of this scene, resolved as the goal predicates resolve them."""
         model = scene.model
         first_link = int(model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])])
         robot_root = int(model.body_rootid[first_link])
@@ -130,7 +133,8 @@ class InitSampler:
                                     f"{', '.join(constructible_signatures())} can be set up "
                                     "in an initial state (make it a goal instead)")
         try:
-            test = compile_formula(literal, self.scene.model, self.problem)
+            test = compile_formula(literal, self.scene.model, self.problem,
+                                   resolver=self.resolver)
         except SpecError as err:
             raise ConstructionError(text, f"it does not fit this scene: {err}") from err
         binding = bind_arguments(pred, literal.args)
@@ -146,42 +150,21 @@ class InitSampler:
         if family == "Reach":
             d = max(numbers.get("d", 0.0), MIN_TOLERANCE)
             return _ReachConstructor(self, family, text, test, self._point(names["x"], text),
-                                     self._owner_body(names["x"]), d)
+                                     self.resolver.owner_body(names["x"]), d)
         if family in ("On", "In"):
             support = names["support" if family == "On" else "region"]
             return _PlaceConstructor(self, family, text, test, names["x"], support)
         return _RestPostureConstructor(self, family, text, test)  # Reset, GripperOut
 
     def _point(self, name: str, text: str) -> Point:
-        """Where a place is: entity root body, region site or virtual site (body + offset)."""
-        model, index = self.scene.model, self.scene.index
-        if name in index.objects or name in index.fixtures:
-            ref = index.objects.get(name) or index.fixtures[name]
-            body = ref.body_id
-            return lambda data: data.xpos[body]
-        if name in index.sites:
-            site = index.sites[name]
-            return lambda data: data.site_xpos[site]
-        if name in self.names.sites:
-            owner = self.names.sites[name]
-            spec = next(s for s in virtual_sites_for(self.names.fixtures[owner])
-                        if f"{owner}_{s.name}" == name)
-            body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{owner}_{spec.body}")
-            if body < 0:
-                raise ConstructionError(text, f"body '{owner}_{spec.body}' of site '{name}' is "
-                                        "not in the model")
-            offset = np.array(spec.pos, dtype=np.float64)
-            return lambda data: data.xpos[body] + data.xmat[body].reshape(3, 3) @ offset
-        raise ConstructionError(text, f"'{name}' has no body or site in this scene to aim at "
-                                "(workspace fixtures such as tables are not targets)")
-
-    def _owner_body(self, name: str) -> int | None:
-        """Root body of the fixture or object carrying a region or virtual site (None for an
-        entity itself and for table regions)."""
-        index = self.scene.index
-        owner = self.names.regions.get(name) or self.names.sites.get(name)
-        ref = index.fixtures.get(owner or "") or index.objects.get(owner or "")
-        return None if ref is None else ref.body_id
+        """Where a place is, as the predicates measure it (`Place.box.position`)."""
+        if self.resolver.is_workspace(name):
+            raise ConstructionError(text, f"'{name}' is a table or the floor, not a place to "
+                                    "aim at; name an object, fixture or region")
+        try:
+            return self.resolver.place(Name(name)).box.position
+        except SpecError as err:
+            raise ConstructionError(text, f"it does not fit this scene: {err}") from err
 
     # --- shared helpers -----------------------------------------------------------------
 
