@@ -334,12 +334,12 @@ def test_unconstructible_literal_names_it_and_lists_the_constructible_ones(drawe
     scene, base = drawer
     state.soft_reset(scene, base)
     with pytest.raises(ConstructionError) as err:
-        realize(scene, [literal("(Grasp wooden_cabinet_1_bottom_handle)")],
+        realize(scene, [literal("(Contact wooden_cabinet_1_bottom_handle)")],
                 np.random.default_rng(0))
     message = str(err.value)
-    assert "(Grasp wooden_cabinet_1_bottom_handle)" in message
+    assert "(Contact wooden_cabinet_1_bottom_handle)" in message
     for signature in ("(Open x [f])", "(Reach [effector] x [d])", "(On x support)",
-                      "(In x region)"):
+                      "(In x region)", "(Grasp x [a])", "(Lift x [reference] [h])"):
         assert signature in message
     with pytest.raises(ConstructionError, match="negated literals"):
         realize(scene, [literal("(Not (Open wooden_cabinet_1_bottom_region))")],

@@ -59,7 +59,9 @@ def test_virtual_site_bodies_exist_in_the_assets(libero_objects):
         obj = libero_objects[site.category](name=f"{site.category}_1")
         tree = ET.parse(Path(obj.file))
         bodies = {b.get("name") for b in tree.iter("body")}
-        assert site.body in bodies, (site.category, site.body)
+        # robosuite names an object's root XML body `object` `<name>_main` in the built model.
+        xml_body = "object" if site.body == "main" else site.body
+        assert xml_body in bodies, (site.category, site.body)
 
 
 def test_a_config_left_by_another_environment_is_rewritten(tmp_path, monkeypatch):

@@ -121,8 +121,9 @@ def test_literal_and_its_negation(drawer):
 
 
 def test_init_literal_that_cannot_be_constructed(drawer):
-    d = only(validate(with_init(drawer, "(Grasp akita_black_bowl_1)")), "init-unrealizable")
-    assert "(Grasp ...)" in d.message and "Reach" in d.hint
+    d = only(validate(with_init(drawer, "(Contact akita_black_bowl_1)")), "init-unrealizable")
+    assert "(Contact ...)" in d.message and "Reach" in d.hint and "Grasp" in d.hint
+    assert validate(with_init(drawer, "(Grasp akita_black_bowl_1)")) == []
     only(validate(with_init(drawer, "(Not (Open wooden_cabinet_1))")), "init-unrealizable")
 
 

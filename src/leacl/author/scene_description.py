@@ -79,7 +79,7 @@ def _articulation_lines(problem: Problem, names: SceneNames) -> list[str]:
 
 def _site_lines(names: SceneNames) -> list[str]:
     lines = []
-    for fixture, category in names.fixtures.items():
+    for owner, category in (*names.fixtures.items(), *names.objects.items()):
         for site in virtual_sites_for(category):
-            lines.append(f"`{fixture}_{site.name}` ({site.name.replace('_', ' ')} of `{fixture}`)")
+            lines.append(f"`{owner}_{site.name}` ({site.name.replace('_', ' ')} of `{owner}`)")
     return lines

@@ -192,7 +192,7 @@ class NameResolver:
 
     def _virtual_site(self, name: Name) -> tuple[int, VirtualSite]:
         owner = self.names.sites[name.text]
-        category = self.names.fixtures[owner]
+        category = self.names.category_of(owner)
         spec = next(s for s in virtual_sites_for(category) if f"{owner}_{s.name}" == name.text)
         body = self._id(_BODY, f"{owner}_{spec.body}")
         if body < 0:

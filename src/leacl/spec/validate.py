@@ -62,18 +62,19 @@ class SceneNames:
     objects: dict[str, str]
     fixtures: dict[str, str]
     regions: dict[str, str]  # full region name -> target
-    sites: dict[str, str]  # virtual site full name -> owning fixture
+    sites: dict[str, str]  # virtual site full name -> owning fixture or object
 
     @classmethod
     def of(cls, problem: Problem) -> SceneNames:
         fixtures = {d.name: d.category for d in problem.fixtures}
+        objects = {d.name: d.category for d in problem.objects}
         sites = {
             f"{name}_{site.name}": name
-            for name, category in fixtures.items()
+            for name, category in (*fixtures.items(), *objects.items())
             for site in virtual_sites_for(category)
         }
         return cls(
-            objects={d.name: d.category for d in problem.objects},
+            objects=objects,
             fixtures=fixtures,
             regions={r.full_name: r.target for r in problem.regions},
             sites=sites,
@@ -85,6 +86,10 @@ class SceneNames:
         if owner is not None and self.fixtures.get(owner) in ARTICULATIONS:
             return owner
         return None
+
+    def category_of(self, name: str) -> str:
+        """The category of a declared fixture or object (KeyError otherwise)."""
+        return self.fixtures[name] if name in self.fixtures else self.objects[name]
 
     def kinds_of(self, name: str) -> set[ArgKind]:
         kinds: set[ArgKind] = set()

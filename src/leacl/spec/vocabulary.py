@@ -211,6 +211,7 @@ PREDICATES: tuple[Predicate, ...] = (
         "the end effector is inside x's box and x is grasped (or, for a < 1, the fingers are "
         "closed at least a of the way)",
         "libero+",
+        init_realizable=True,
     ),
     Predicate(
         "Lift",
@@ -222,6 +223,7 @@ PREDICATES: tuple[Predicate, ...] = (
         "x is grasped, touches nothing but the gripper, and its bottom is h m above the "
         "reference's top (default: the table top)",
         "libero+",
+        init_realizable=True,
     ),
     Predicate(
         "Align",
@@ -232,6 +234,7 @@ PREDICATES: tuple[Predicate, ...] = (
         ),
         "x is grasped and above the goal's xy extent, or within max(d, 0.01) m of it in xy",
         "libero+",
+        init_realizable=True,
     ),
     Predicate(
         "Proximity",
@@ -242,6 +245,7 @@ PREDICATES: tuple[Predicate, ...] = (
         ),
         "x is grasped and inside the goal's box, or within max(d, 0.01) m of it in 3-D",
         "libero+",
+        init_realizable=True,
     ),
     Predicate("Contact", (Param("x", ArgKind.PLACE),), "the gripper touches x", "libero+"),
     Predicate(
@@ -321,14 +325,15 @@ ARTICULATIONS: dict[str, Articulation] = {
 
 @dataclass(frozen=True)
 class VirtualSite:
-    """A named point on a fixture that stock LIBERO's XML does not name but LIBERO+ predicates
-    target (the drawer handles, the microwave handle, the stove knob).
+    """A named place on a fixture or object that stock LIBERO's XML does not name but LIBERO+
+    predicates target (the drawer handles, the microwave handle, the stove knob, the moka pot's
+    handle, the ketchup bottle's grasp region).
 
     The LIBERO+ authors added these as XML sites in their LIBERO fork; we keep the assets
-    untouched and define the sites as data: the owning body (without the `<fixture>_` prefix),
-    the centre in that body's frame and a half-size box, taken from the handle collision geoms
-    in `articulated_objects/<category>.xml`. The full name is `<fixture>_<name>`, e.g.
-    `wooden_cabinet_1_bottom_handle`.
+    untouched and define the sites as data: the owning body (without the `<entity>_` prefix),
+    the centre in that body's frame and a half-size box, taken from the collision geoms of the
+    built model. The full name is `<entity>_<name>`, e.g. `wooden_cabinet_1_bottom_handle`,
+    `moka_pot_1_handle_region`.
     """
 
     category: str
@@ -354,6 +359,11 @@ VIRTUAL_SITES: tuple[VirtualSite, ...] = (
     VirtualSite("microwave", "handle_region", "microdoorroot", (0.2375, -0.054, 0.0),
                 (0.01, 0.01, 0.075)),
     VirtualSite("flat_stove", "knob_region", "button", (0.0, 0.0, 0.0), (0.02, 0.02, 0.02)),
+    # Objects: the body is the object's root `<object>_main`. The moka pot's handle is the loop
+    # of collision geoms on its +y side; the ketchup bottle's grasp region is its neck below the
+    # cap (the bottle stands with its local y axis up), the part fingers reach from above.
+    VirtualSite("moka_pot", "handle_region", "main", (0.0, 0.064, 0.03), (0.0066, 0.03, 0.035)),
+    VirtualSite("ketchup", "grasp_region", "main", (0.0, 0.035, 0.0), (0.02, 0.025, 0.018)),
 )
 """Extra named sites per fixture category (see `VirtualSite`)."""
 

@@ -34,7 +34,7 @@ def articulations_markdown() -> str:
 
 
 def sites_markdown() -> str:
-    rows = ["| category | site (full name: `<fixture>_<site>`) | body |", "|---|---|---|"]
+    rows = ["| category | site (full name: `<entity>_<site>`) | body |", "|---|---|---|"]
     rows += [f"| `{s.category}` | `{s.name}` | `{s.body}` |" for s in VIRTUAL_SITES]
     return "\n".join(rows)
 

@@ -17,7 +17,8 @@ Point = Callable[[mujoco.MjData], np.ndarray]
 #: may collide with), then the arm's rest posture, then objects, then the arm pose that must
 #: avoid them.
 _ORDER = {"True": 0, "Open": 1, "Close": 1, "TurnOn": 1, "TurnOff": 1, "Reset": 2, "On": 3,
-          "In": 3, "Reach": 4, "GripperOut": 5}
+          "In": 3, "Reach": 4, "Grasp": 4, "Lift": 4, "Align": 4, "Proximity": 4,
+          "GripperOut": 5}
 CONSTRUCTIBLE: tuple[str, ...] = tuple(_ORDER)
 """Predicates :func:`realize` can make true (the vocabulary's ``init_realizable`` ones)."""
 
@@ -43,6 +44,9 @@ class _Constructor:
         self.family = family
         self.text = text
         self._test = test
+        self.gripper_command: np.ndarray | None = None
+        """Set by a construction that leaves the fingers holding something: the controller's
+        finger command to keep (a reset's controller resync would otherwise open them)."""
 
     def holds(self, data: mujoco.MjData) -> bool:
         return self._test(data)

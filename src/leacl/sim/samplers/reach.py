@@ -1,5 +1,4 @@
-"""Reach: a target near the place, then damped least-squares IK on the arm (all of leacl's IK
-maths is here)."""
+"""Reach: a target near the place, then the arm's IK (`ik.py`)."""
 
 from __future__ import annotations
 
@@ -9,7 +8,8 @@ import mujoco
 import numpy as np
 
 from leacl.sim.predicates import CompiledFormula
-from leacl.sim.samplers.base import ConstructionError, Point, _Constructor, _joint_id
+from leacl.sim.samplers.base import ConstructionError, Point, _Constructor
+from leacl.sim.samplers.ik import ArmIK, axis_angle, rotation_between
 
 if TYPE_CHECKING:
     from leacl.sim.samplers.sampler import InitSampler
@@ -28,22 +28,11 @@ _REACH_MIN_Z = -0.1
 table."""
 _IK_CANDIDATES = 4
 """IK solutions (random target and hand turn each) per attempt; one costs ~1.5-4 ms."""
-_IK_ITERS = 80
-_IK_DAMPING = 0.05
-_IK_MAX_STEP = 0.25
-"""Largest joint-space step per IK iteration (rad), keeps DLS from overshooting."""
-_IK_ROT_WEIGHT = 0.5
-"""Weight of the orientation error relative to the position error (m vs rad)."""
 _IK_TILT = (0.3, 0.7)
 """Blend of the approach axis from its start toward pointing at the place (1: straight at it).
 Measured on the drawer handle at d = 0.05: 0 (kept) accepts ~5 % of IK solutions, 0.3-0.7 ~35 %."""
 _IK_MAX_TURN = np.pi / 2
 """Largest turn (rad) of the hand about its approach axis; ±90° covers both finger spreads."""
-_IK_POS_TOL = 1e-3
-_IK_ROT_TOL = 0.05
-_JOINT_MARGIN = 0.01
-"""Distance (rad) kept from the arm's joint limits."""
-
 
 # --- Reach ------------------------------------------------------------------------------------
 
@@ -69,19 +58,9 @@ class _ReachConstructor(_Constructor):
         self._point = point
         self._owner_body = owner_body
         self._tolerance = tolerance
-        scene = sampler.scene
-        model, index = scene.model, scene.index
-        self._site = index.eef_site_id
-        self._hand = index.eef_body_id
-        self._qadr = index.arm_qpos_adr
-        self._dof = index.arm_dof_adr
-        ids = [_joint_id(model, n) for n in index.arm_joint_names]
-        limits = model.jnt_range[ids]
-        self._low = limits[:, 0] + _JOINT_MARGIN
-        self._high = limits[:, 1] - _JOINT_MARGIN
-        self._base = int(model.jnt_bodyid[ids[0]])
-        self._jacp = np.zeros((3, model.nv))
-        self._jacr = np.zeros((3, model.nv))
+        self._ik = ArmIK(sampler.scene)
+        self._site, self._hand = self._ik.site, self._ik.hand
+        self._qadr, self._dof, self._base = self._ik.qpos_adr, self._ik.dof_adr, self._ik.base_body
 
     def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
         m, d = self._sampler.scene.model, self._sampler.scene.data
@@ -96,7 +75,7 @@ class _ReachConstructor(_Constructor):
             offset = self._offset(rng, outward)
             goal_rot = _turned(start_rot, approach, -offset / np.linalg.norm(offset), rng)
             d.qpos[self._qadr] = start
-            self._solve(place + offset, goal_rot)
+            self._ik.solve(place + offset, goal_rot)
             d.qvel[self._dof] = 0.0
             mujoco.mj_forward(m, d)
             if self._sampler.robot_collides():
@@ -136,31 +115,6 @@ class _ReachConstructor(_Constructor):
         radius = rng.uniform(*_REACH_RADIUS) * self._tolerance
         return direction / norm * radius
 
-    def _solve(self, target: np.ndarray, goal_rot: np.ndarray) -> None:
-        """Damped least squares from the current arm qpos toward ``target`` (in place)."""
-        m, d = self._sampler.scene.model, self._sampler.scene.data
-        site, qadr, dof = self._site, self._qadr, self._dof
-        weight = np.array([1.0, 1.0, 1.0, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT])
-        damping = _IK_DAMPING ** 2 * np.eye(6)
-        for _ in range(_IK_ITERS):
-            mujoco.mj_kinematics(m, d)
-            pos_err = target - d.site_xpos[site]
-            rot = d.site_xmat[site].reshape(3, 3)
-            rot_err = 0.5 * (np.cross(rot[:, 0], goal_rot[:, 0])
-                             + np.cross(rot[:, 1], goal_rot[:, 1])
-                             + np.cross(rot[:, 2], goal_rot[:, 2]))
-            if np.linalg.norm(pos_err) < _IK_POS_TOL and np.linalg.norm(rot_err) < _IK_ROT_TOL:
-                return
-            mujoco.mj_comPos(m, d)
-            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
-            jac = np.vstack([self._jacp[:, dof], self._jacr[:, dof]]) * weight[:, None]
-            err = np.concatenate([pos_err, rot_err]) * weight
-            step = jac.T @ np.linalg.solve(jac @ jac.T + damping, err)
-            size = np.linalg.norm(step)
-            if size > _IK_MAX_STEP:
-                step *= _IK_MAX_STEP / size
-            d.qpos[qadr] = np.clip(d.qpos[qadr] + step, self._low, self._high)
-
 
 def _turned(start_rot: np.ndarray, approach: np.ndarray, at_place: np.ndarray,
             rng: np.random.Generator) -> np.ndarray:
@@ -169,23 +123,6 @@ def _turned(start_rot: np.ndarray, approach: np.ndarray, at_place: np.ndarray,
     tilt = rng.uniform(*_IK_TILT)
     new_axis = (1.0 - tilt) * approach + tilt * at_place
     new_axis /= max(float(np.linalg.norm(new_axis)), 1e-9)
-    tilt_rot = _rotation_between(approach, new_axis)
-    turn = _axis_angle(new_axis, rng.uniform(-_IK_MAX_TURN, _IK_MAX_TURN))
+    tilt_rot = rotation_between(approach, new_axis)
+    turn = axis_angle(new_axis, rng.uniform(-_IK_MAX_TURN, _IK_MAX_TURN))
     return turn @ tilt_rot @ start_rot
-
-
-def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking unit vector ``a`` to unit vector ``b``."""
-    axis = np.cross(a, b)
-    sin = np.linalg.norm(axis)
-    if sin < 1e-9:
-        return np.eye(3)  # a blend with weight < 1 never reaches the antiparallel case
-    return _axis_angle(axis / sin, float(np.arctan2(sin, a @ b)))
-
-
-def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues' rotation matrix about a unit axis."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
-
-

@@ -12,7 +12,7 @@ import numpy as np
 from leacl.sim import state
 from leacl.sim.geometry import body_geoms, subtree_bodies
 from leacl.sim.names import NameResolver
-from leacl.sim.predicates import MIN_TOLERANCE, compile_formula
+from leacl.sim.predicates import MIN_TOLERANCE, CompiledFormula, compile_formula
 from leacl.sim.samplers.base import (
     _ORDER,
     ConstructionError,
@@ -20,6 +20,7 @@ from leacl.sim.samplers.base import (
     _Constructor,
     _joint_id,
 )
+from leacl.sim.samplers.hold import _HoldConstructor
 from leacl.sim.samplers.joints import _JointConstructor
 from leacl.sim.samplers.place import _PlaceConstructor
 from leacl.sim.samplers.posture import _RestPostureConstructor
@@ -28,7 +29,7 @@ from leacl.sim.scene import Scene
 from leacl.spec.diagnostics import SpecError
 from leacl.spec.model import Atom, Formula, Name, Not, Number, Problem
 from leacl.spec.printer import format_formula
-from leacl.spec.reader import load_problem
+from leacl.spec.reader import load_problem, parse_formula
 from leacl.spec.validate import SceneNames, bind_arguments
 from leacl.spec.vocabulary import PREDICATES, ArgKind, lookup
 
@@ -90,8 +91,10 @@ class InitSampler:
         """Make every literal hold, then ``mj_forward`` and resync the controller.
 
         Literals that already hold are left alone. Families are constructed in a fixed order
-        (joints, Reset, On/In, Reach, GripperOut) and all literals are re-checked at the end, so
-        one that a later construction undid is reported, not silently returned. On any
+        (joints, Reset, On/In, Reach or a hold, GripperOut) and all literals are re-checked at
+        the end, so one that a later construction undid is reported, not silently returned. A
+        constructed hold keeps its closed finger command through the final controller resync.
+        On any
         ``ConstructionError`` the state is rolled back to the base state before re-raising.
         """
         if max_attempts < 1:
@@ -115,6 +118,16 @@ class InitSampler:
             state.commit(scene)
             raise
         state.commit(scene)
+        for c in constructors:  # a constructed hold keeps its closed fingers
+            if c.gripper_command is not None:
+                scene.controller.gripper_command[:] = c.gripper_command
+
+    def compile(self, text: str) -> CompiledFormula:
+        """A formula written in the task language, compiled on this scene."""
+        formula, diagnostics = parse_formula(text)
+        if formula is None:
+            raise SpecError(diagnostics)
+        return compile_formula(formula, self.scene.model, self.problem, resolver=self.resolver)
 
     # --- literal -> constructor ---------------------------------------------------------
 
@@ -154,6 +167,8 @@ class InitSampler:
         if family in ("On", "In"):
             support = names["support" if family == "On" else "region"]
             return _PlaceConstructor(self, family, text, test, names["x"], support)
+        if family in ("Grasp", "Lift", "Align", "Proximity"):
+            return _HoldConstructor(self, family, text, test, names, numbers)
         return _RestPostureConstructor(self, family, text, test)  # Reset, GripperOut
 
     def _point(self, name: str, text: str) -> Point:

@@ -1,0 +1,120 @@
+"""Held-object starts (Grasp / Lift / Align / Proximity in :init) are physical holds.
+
+For objects of different shapes in scenes inside and outside the five benchmark tasks: the
+constructed state satisfies the literal by the env's own predicates; moving the arm up with the
+gripper closed lifts the object; opening the gripper drops it; the closed finger command
+survives the reset; impossible holds raise `ConstructionError` with the reason.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import mujoco
+import numpy as np
+import pytest
+
+from leacl.sim import state
+from leacl.sim.samplers import ConstructionError, realize, sampler_for
+from leacl.sim.scene import Scene, load_init_states
+from leacl.spec.reader import parse_formula
+
+pytestmark = pytest.mark.sim
+
+OUTSIDE = "libero_object/pick_up_the_orange_juice_and_place_it_in_the_basket.bddl"
+STUDY = "libero_90/STUDY_SCENE3_pick_up_the_red_mug_and_place_it_to_the_right_of_the_caddy.bddl"
+
+# (scene, object, what it is): five shapes, four scenes, two of them outside the five tasks.
+SHAPES = [
+    ("bowl", "white_bowl_1", "bowl (rim grasp)"),
+    (OUTSIDE, "butter_1", "flat box on the floor"),
+    ("ketchup", "ketchup_1", "bottle (by its grasp region)"),
+    (STUDY, "red_coffee_mug_1", "mug"),
+    ("moka", "moka_pot_1", "pot (by its handle)"),
+]
+
+
+@pytest.fixture(scope="module")
+def scenes() -> Iterator[dict[str, Scene]]:
+    built: dict[str, Scene] = {}
+    yield built
+    for scene in built.values():
+        scene.close()
+
+
+def start(scenes: dict[str, Scene], key: str, literal: str, seed: int = 0) -> Scene:
+    scene = scenes.get(key)
+    if scene is None:
+        scene = scenes[key] = Scene.build(key)
+    state.soft_reset(scene, load_init_states(key)[seed % 10])
+    formula, diagnostics = parse_formula(literal)
+    assert formula is not None, diagnostics
+    realize(scene, [formula], np.random.default_rng(seed))
+    return scene
+
+
+def holds(scene: Scene, literal: str) -> bool:
+    mujoco.mj_forward(scene.model, scene.data)
+    return sampler_for(scene).compile(literal)(scene.data)
+
+
+def object_z(scene: Scene, obj: str) -> float:
+    return float(scene.data.xpos[scene.index.objects[obj].body_id][2])
+
+
+def steps(scene: Scene, n: int, dz: float = 0.0, grip: float = 0.0) -> None:
+    action = np.zeros(7)
+    action[2], action[6] = dz, grip
+    for _ in range(n):
+        scene.step(action)
+
+
+@pytest.mark.parametrize(("key", "obj", "shape"), SHAPES, ids=[s[2] for s in SHAPES])
+def test_a_constructed_grasp_is_a_physical_hold(scenes, key, obj, shape) -> None:
+    scene = start(scenes, key, f"(Lift {obj})")
+    assert holds(scene, f"(Lift {obj})") and holds(scene, f"(Grasp {obj} 0.5)")
+    # The reset keeps the fingers closed: idle steps (gripper action 0) keep the hold.
+    steps(scene, 5)
+    assert holds(scene, f"(Lift {obj})"), f"{shape}: dropped while idle"
+    # Up with the gripper closed: the object comes along.
+    before = object_z(scene, obj)
+    steps(scene, 8, dz=0.5, grip=1.0)
+    assert object_z(scene, obj) > before + 0.04, f"{shape}: did not rise with the hand"
+    assert holds(scene, f"(Lift {obj})")
+    # Open the gripper: the object falls.
+    lifted = object_z(scene, obj)
+    steps(scene, 15, grip=-1.0)
+    assert object_z(scene, obj) < lifted - 0.02, f"{shape}: did not drop when released"
+    assert not holds(scene, f"(Lift {obj})")
+
+
+@pytest.mark.parametrize("literal", ["(Grasp moka_pot_1_handle_region)",
+                                     "(Grasp moka_pot_1)"])
+def test_grasp_by_a_named_site_or_the_object(scenes, literal) -> None:
+    scene = start(scenes, "moka", literal, seed=3)
+    assert holds(scene, literal)
+
+
+@pytest.mark.parametrize("literal", [
+    "(Align white_bowl_1 plate_1 0.05)",
+    "(Proximity white_bowl_1 plate_1 0.08)",
+    "(Lift white_bowl_1 plate_1 0.05)",
+])
+def test_carried_starts_hold_their_literal_and_are_seeded(scenes, literal) -> None:
+    scene = start(scenes, "bowl", literal, seed=1)
+    assert holds(scene, literal) and holds(scene, "(Grasp white_bowl_1)")
+    first = state.get_flat_state(scene)
+    scene = start(scenes, "bowl", literal, seed=1)
+    assert np.array_equal(state.get_flat_state(scene), first)
+
+
+def test_an_object_out_of_reach_is_reported_and_rolled_back(scenes) -> None:
+    scene = start(scenes, "bowl", "(True)")
+    state.set_object_pose(scene, "plate_1", np.array([1.4, 0.0, 1.0]), np.array([1, 0, 0, 0.0]))
+    state.commit(scene)
+    before = state.get_flat_state(scene)
+    formula, _ = parse_formula("(Grasp plate_1)")
+    with pytest.raises(ConstructionError, match="out of the arm's reach") as err:
+        realize(scene, [formula], np.random.default_rng(0), max_attempts=3)
+    assert err.value.attempts == 3
+    assert np.array_equal(state.get_flat_state(scene), before)
