@@ -55,17 +55,10 @@ _MARGIN = 0.003
 _CLOSE_STEPS = 10
 """Control steps (50 ms) with the gripper closing: the command reaches 'closed' after 4, the
 fingers then squeeze."""
-_SETTLE_STEPS = 3
-"""Control steps of holding still at the end of a carry."""
-_CARRY_SPEED = 0.5
-"""Largest OSC position action while carrying (0.5 = 2.5 cm per control step)."""
-_CARRY_TOL = 0.004
-_CARRY_STEPS = 40
-"""Control steps allowed per leg of a carry (up, across, down)."""
+_SETTLE_STEPS = 4
+"""Control steps with the fingers closed after a carry: the grasp's contact forces settle."""
 _CLEARANCE = (0.02, 0.06)
 """Lift/Align: how far (m) the object's bottom is carried above the reference or goal top."""
-_SAFE_HEIGHT = 0.06
-"""A carry first rises to this far (m) above the higher of start and goal."""
 _GOAL_FRACTION = 0.8
 """Align/Proximity: the object is carried within this fraction of the tolerance."""
 _MAX_SPEED = 1.0
@@ -92,6 +85,10 @@ class _HoldConstructor(_Constructor):
         movable = owner in sampler.names.objects
         self._movable = movable
         self._object = resolver.entity_body(Name(owner)) if owner is not None else None
+        if movable:
+            assert owner is not None
+            self._object_qpos = scene.index.objects[owner].qpos_adr
+            self._object_geoms = resolver.place(Name(owner)).geoms
         self._owner_body = resolver.owner_body(grip)
         self._full_grasp = sampler.compile(f"(Grasp {grip})")
         """A real two-finger grasp of the gripped place, whatever the literal's `a`."""
@@ -175,6 +172,9 @@ class _HoldConstructor(_Constructor):
         return self._full_grasp(scene.data)
 
     def _carry(self, rng: np.random.Generator) -> str | None:
+        """Move the held object to where the literal wants it: the hand goes there by IK with
+        the object fixed in it (the grasp made under physics is kept as a rigid transform),
+        then the closed fingers settle it under physics."""
         scene, resolver = self._sampler.scene, self._sampler.resolver
         d = scene.data
         assert self._object is not None
@@ -188,54 +188,71 @@ class _HoldConstructor(_Constructor):
             top = resolver.place(Name(ref)).box.aabb(d)[1][2] if ref else self._table_top
             h = self._numbers.get("h", 0.0)
             # Off its support in any case (Lift wants it touching nothing but the gripper).
-            bottom = max(low[2], top + h) + clearance
             target = eef.copy()
-            target[2] = bottom + bottom_below_eef
-            legs = [target]
+            target[2] = max(low[2], top + h) + clearance + bottom_below_eef
         else:
             goal = resolver.place(Name(self._names["goal"])).box
-            tolerance = max(self._numbers.get("d", 0.0), 0.01)
-            offset = _in_disc(rng, _GOAL_FRACTION * tolerance)
+            reach = _GOAL_FRACTION * max(self._numbers.get("d", 0.0), 0.01)
             goal_top = goal.aabb(d)[1][2]
-            origin_above_bottom = d.xpos[self._object][2] - low[2]
             if self.family == "Align":
+                offset = _in_disc(rng, reach)
                 z = goal_top + clearance + bottom_below_eef
             else:  # Proximity: the object's origin within the tolerance of the goal's, in 3-D
-                lowest = goal_top + 0.005 + origin_above_bottom
-                z_origin = max(goal.position(d)[2] + rng.uniform(-1, 1) * _GOAL_FRACTION
-                               * np.sqrt(max(tolerance ** 2 - offset @ offset, 0.0)), lowest)
-                z = z_origin - origin_above_bottom + bottom_below_eef
+                origin_above_bottom = d.xpos[self._object][2] - low[2]
+                lowest = goal_top + _MARGIN + origin_above_bottom - goal.position(d)[2]
+                rise = max(lowest, 0.0) + rng.uniform(0.0, 1.0) * max(reach - max(lowest, 0.0),
+                                                                      0.0)
+                if rise >= reach:
+                    return (f"the object's origin cannot come within {reach / _GOAL_FRACTION:g}"
+                            " m of the goal's without touching it")
+                offset = _in_disc(rng, float(np.sqrt(reach ** 2 - rise ** 2)))
+                z = goal.position(d)[2] + rise - origin_above_bottom + bottom_below_eef
             object_to_eef = eef[:2] - box.position(d)[:2]
-            above = np.array([*(goal.position(d)[:2] + offset + object_to_eef), z])
-            safe = max(eef[2], z) + _SAFE_HEIGHT
-            legs = [np.array([eef[0], eef[1], safe]), np.array([above[0], above[1], safe]),
-                    above]
-        for leg in legs:
-            if not self._move_to(leg):
-                return "the carry did not reach its target (arm limits or an obstacle)"
+            target = np.array([*(goal.position(d)[:2] + offset + object_to_eef), z])
+        if not self._teleport(target):
+            return "the arm cannot hold the object there (out of reach, or it would collide)"
+        state.commit(scene)
+        scene.controller.gripper_command[:] = CLOSED_COMMAND
         hold = np.zeros(7)
         hold[6] = 1.0
         for _ in range(_SETTLE_STEPS):
             scene.step(hold)
         mujoco.mj_forward(scene.model, d)  # contacts of the final state
         if not self._full_grasp(d):
-            return "the object slipped out of the fingers while carried"
+            return "the object slipped out of the fingers when carried"
         return None if self.holds(d) else "the carried object missed the literal"
 
-    def _move_to(self, target: np.ndarray) -> bool:
-        scene, site = self._sampler.scene, self._ik.site
-        d = scene.data
-        action = np.zeros(7)
-        action[6] = 1.0
-        for _ in range(_CARRY_STEPS):
-            err = target - d.site_xpos[site]
-            if np.linalg.norm(err) < _CARRY_TOL:
-                return True
-            action[:3] = np.clip(err / 0.05, -_CARRY_SPEED, _CARRY_SPEED)
-            scene.step(action)
-            if not np.isfinite(d.qpos).all():
-                return False
-        return bool(np.linalg.norm(target - d.site_xpos[site]) < 3 * _CARRY_TOL)
+    def _teleport(self, target: np.ndarray) -> bool:
+        """IK the eef to ``target`` (orientation kept), the object moved rigidly with it;
+        whether that pose is reachable and free of collisions."""
+        scene, ik = self._sampler.scene, self._ik
+        m, d = scene.model, scene.data
+        assert self._object is not None
+        hand_rot = d.site_xmat[ik.site].reshape(3, 3).copy()
+        rel_pos = hand_rot.T @ (d.xpos[self._object] - d.site_xpos[ik.site])
+        rel_rot = hand_rot.T @ d.xmat[self._object].reshape(3, 3)
+        if not ik.solve(target, hand_rot):
+            return False
+        new_rot = d.site_xmat[ik.site].reshape(3, 3)
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, (new_rot @ rel_rot).ravel())
+        adr = self._object_qpos
+        d.qpos[adr:adr + 3] = d.site_xpos[ik.site] + new_rot @ rel_pos
+        d.qpos[adr + 3:adr + 7] = quat
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        return (not self._sampler.robot_collides(held=self._object_geoms)
+                and not self._object_collides())
+
+    def _object_collides(self) -> bool:
+        """Whether the held object touches anything but the gripper."""
+        d = self._sampler.scene.data
+        pairs = d.contact.geom[: d.ncon]
+        if pairs.shape[0] == 0:
+            return False
+        a, b = pairs[:, 0], pairs[:, 1]
+        mine, robot = self._object_geoms, self._sampler.robot_geoms
+        return bool(np.any((mine[a] & ~robot[b]) | (mine[b] & ~robot[a])))
 
     # --- grasp geometry -----------------------------------------------------------------
 

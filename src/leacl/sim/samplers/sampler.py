@@ -183,13 +183,16 @@ class InitSampler:
 
     # --- shared helpers -----------------------------------------------------------------
 
-    def robot_collides(self) -> bool:
-        """Whether an arm-borne geom touches a non-robot geom (after ``mj_forward``)."""
+    def robot_collides(self, held: np.ndarray | None = None) -> bool:
+        """Whether an arm-borne geom touches a non-robot geom (after ``mj_forward``), other
+        than the geoms of a ``held`` object (a geom mask)."""
         pairs = self.scene.data.contact.geom[: self.scene.data.ncon]
         if pairs.shape[0] == 0:
             return False
         a, b = pairs[:, 0], pairs[:, 1]
-        arm, robot = self.arm_geoms, self.robot_geoms
-        return bool(np.any((arm[a] & ~robot[b]) | (arm[b] & ~robot[a])))
+        arm, ignored = self.arm_geoms, self.robot_geoms
+        if held is not None:
+            ignored = ignored | held
+        return bool(np.any((arm[a] & ~ignored[b]) | (arm[b] & ~ignored[a])))
 
 
