@@ -4,7 +4,9 @@ SB3 vector envs reset a finished env inside `step`, before the trainer sees the 
 next episode must already be waiting in the worker. The trainer keeps one episode queued per
 env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, and tags the
 final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
-success — its end state, which later stages start from.
+success — its end state, which later stages start from. A start whose init literals cannot be
+built on its base state (a held object out of reach there) is retried on other initial states
+of the task before the error ends the run.
 """
 
 from __future__ import annotations
@@ -15,7 +17,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from leacl.sim.samplers.base import ConstructionError
 from leacl.spec.instance import Instance
+
+_RETRIES = 3
+"""Other base states tried when an episode's init literals cannot be built on the first."""
 
 
 @dataclass(frozen=True)
@@ -56,7 +62,17 @@ class EpisodeEnv(gym.Wrapper):
             merged["sim_state"] = spec.sim_state
         merged.update(options or {})
         self._steps = 0
-        obs, info = self.env.reset(seed=seed, options=merged)
+        for retry in range(_RETRIES + 1):
+            try:
+                obs, info = self.env.reset(seed=seed, options=merged)
+                break
+            except ConstructionError:
+                # A start the samplers could not build on this base state (they roll back):
+                # draw another of the task's initial states; the last failure propagates.
+                if retry == _RETRIES:
+                    raise
+                merged.pop("sim_state", None)
+                seed = None
         info["stage"] = spec.stage
         return obs, info
 

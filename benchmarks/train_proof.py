@@ -1,13 +1,19 @@
-"""Proof benchmark: learn task 1 ("open the bottom drawer of the cabinet") from sparse rewards.
+"""Proof benchmark: learn one of the five LEACL tasks from sparse rewards.
 
-Trains the team-written plan with Ladder ADR (`leacl`), and with the same budget the two
-trainer-level baselines (`sparse`: the target goal alone; `no-acl`: the plan's subtasks at their
-target parameters, no teacher), then evaluates each with chained episodes from LIBERO's initial
-states. Prints a table, writes it with the exact command to benchmarks/results/, draws the
-learning curves, and copies the leacl run's final policy and config so anyone can re-evaluate
-it with `leacl evaluate benchmarks/results/drawer_proof_run --episodes N --seed S`.
+Trains the task's team-written plan with Ladder ADR (`leacl`), and with the same budget the
+trainer-level baselines asked for (`sparse`: the target goal alone; `no-acl`: the plan's
+subtasks at their target parameters, no teacher), then evaluates each with chained episodes
+from LIBERO's initial states. Prints a table (per method, and per subtask: training success,
+held-out success at the target, how the subtask ended), writes it with the exact command to
+benchmarks/results/<task>_proof[_tag].md/.json, draws the learning curves, and copies the
+leacl run's final policy and config so anyone can re-evaluate it with
+`leacl evaluate benchmarks/results/<task>_proof[_tag]_run --episodes N --seed S`.
 
-    python3 benchmarks/train_drawer.py --steps 500000 --episodes 200 --seed 0
+    python3 benchmarks/train_proof.py --task drawer --steps 500000 --episodes 200 --seed 0
+    python3 benchmarks/train_proof.py --task bowl --steps 2000000 --methods leacl
+
+(Until December 2026 this script was `benchmarks/train_drawer.py`, task 1 only; the commands
+recorded in the drawer results name it so.)
 """
 
 from __future__ import annotations
@@ -20,25 +26,31 @@ import sys
 import time
 from pathlib import Path
 
+from leacl.plan import load_plan, resolve_plan
+from leacl.sim.scene import BENCHMARK_SCENES
 from leacl.train.config import TrainConfig
 from leacl.train.evaluate import evaluate_run
 from leacl.train.trainer import train
 
-DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default="drawer", choices=sorted(BENCHMARK_SCENES))
     parser.add_argument("--steps", type=int, default=500_000)
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--envs", type=int, default=TrainConfig.envs)
     parser.add_argument("--methods", default="leacl,sparse,no-acl")
-    parser.add_argument("--runs", type=Path, default=Path("runs/bench_drawer"))
-    parser.add_argument("--plan", default=DRAWER, help="plan file (default: the built-in plan)")
+    parser.add_argument("--runs", type=Path, default=None,
+                        help="where the runs go (default: runs/bench_<task>)")
+    parser.add_argument("--plan", default=None, help="plan file (default: the built-in plan)")
     parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
     args = parser.parse_args()
+    args.key = BENCHMARK_SCENES[args.task]
+    args.plan = args.plan or args.key
+    args.runs = args.runs or Path(f"runs/bench_{args.task}")
     rows = []
     for method in args.methods.split(","):
         run_dir = args.runs / f"{method}-s{args.seed}"
@@ -55,7 +67,7 @@ def main() -> None:
                      "env_steps": result.steps, "wall_s": wall, "seed": args.seed,
                      "stages": result.stages, "run_dir": str(run_dir)})
         print(_row(rows[-1]), flush=True)
-    command = " ".join(["python3", "benchmarks/train_drawer.py", *sys.argv[1:]])
+    command = " ".join(["python3", "benchmarks/train_proof.py", *sys.argv[1:]])
     _write(rows, command, args)
 
 
@@ -67,29 +79,44 @@ def _row(r: dict) -> str:
             f"{r['wall_s'] / 60:.1f} | {r['seed']} | {stages} |")
 
 
+def _subtask_table(r: dict) -> str:
+    """Per subtask of one run: where training ended it and how well it did."""
+    lines = [f"Subtasks of the `{r['method']}` run:", "",
+             "| subtask | env steps | episodes | train success (every rung) | "
+             "held-out success (target) | ended by |", "|---|---:|---:|---:|---:|---|"]
+    for s in r["stages"]:
+        held = "-" if s.get("eval_success") is None else f"{s['eval_success']:.0%}"
+        rate = s["successes"] / s["episodes"] if s["episodes"] else 0.0
+        lines.append(f"| {s['name']} | {s['steps']:,} | {s['episodes']:,} | {rate:.0%} | "
+                     f"{held} | {s['reason'] or '-'} |")
+    return "\n".join(lines)
+
+
 def _write(rows: list[dict], command: str, args: argparse.Namespace) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
-    stem = "drawer_proof" + (f"_{args.tag}" if args.tag else "")
+    stem = f"{args.task}_proof" + (f"_{args.tag}" if args.tag else "")
     header = ("| method | chained success (95% CI) | subtasks reached | env steps | wall (min) | "
               "seed | stage endings (env steps in stage) |\n|---|---|---|---|---|---|---|")
     table = "\n".join([header, *(_row(r) for r in rows)])
-    text = (f"# Proof: task 1, open the bottom drawer (`{DRAWER}`)\n\n"
+    subtasks = "\n\n".join(_subtask_table(r) for r in rows)
+    language = load_plan(resolve_plan(args.plan)).spec.target.language
+    text = (f"# Proof: {args.task}, {language} (`{args.key}`)\n\n"
             f"Command: `{command}`\n\n"
             f"Machine: {platform.machine()}, {platform.python_version()}, "
             f"{args.envs} envs; {args.episodes} chained evaluation episodes per method "
             "(LIBERO's 50 init states, then seeded arm-noise starts).\n\n"
             f"Plan: `{args.plan}`.\n\n"
-            f"{table}\n\n![learning curves]({stem}_learning_curves.png)\n")
+            f"{table}\n\n{subtasks}\n\n![learning curves]({stem}_learning_curves.png)\n")
     (RESULTS / f"{stem}.md").write_text(text, encoding="utf-8")
     (RESULTS / f"{stem}.json").write_text(json.dumps(rows, indent=2), encoding="utf-8")
-    _plot(rows, RESULTS / f"{stem}_learning_curves.png")
+    _plot(rows, RESULTS / f"{stem}_learning_curves.png", language)
     leacl_row = next((r for r in rows if r["method"] == "leacl"), None)
     if leacl_row is not None:
         _copy_run(Path(leacl_row["run_dir"]), RESULTS / f"{stem}_run")
     print(text)
 
 
-def _plot(rows: list[dict], path: Path) -> None:
+def _plot(rows: list[dict], path: Path, language: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -106,7 +133,7 @@ def _plot(rows: list[dict], path: Path) -> None:
     ax.set_ylabel("training success (last 100 episodes)")
     ax.set_ylim(-0.02, 1.02)
     ax.legend(fontsize=8)
-    ax.set_title("open the bottom drawer: sparse-reward training")
+    ax.set_title(f"{language}: sparse-reward training")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
