@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from leacl.sim import state
+from leacl.sim.geometry import GeomsBox
 from leacl.sim.predicates import CompiledFormula
 from leacl.sim.samplers.base import ConstructionError, _Constructor
 from leacl.sim.samplers.ik import ArmIK
@@ -199,7 +200,9 @@ class _HoldConstructor(_Constructor):
                 z = goal_top + clearance + bottom_below_eef
             else:  # Proximity: the object's origin within the tolerance of the goal's, in 3-D
                 origin_above_bottom = d.xpos[self._object][2] - low[2]
-                lowest = goal_top + _MARGIN + origin_above_bottom - goal.position(d)[2]
+                # Its bottom stays above an entity goal's top (a plate) or a region's floor.
+                floor = goal_top if isinstance(goal, GeomsBox) else goal.aabb(d)[0][2]
+                lowest = floor + _MARGIN + origin_above_bottom - goal.position(d)[2]
                 rise = max(lowest, 0.0) + rng.uniform(0.0, 1.0) * max(reach - max(lowest, 0.0),
                                                                       0.0)
                 if rise >= reach:
