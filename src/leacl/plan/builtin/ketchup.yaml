@@ -73,14 +73,14 @@ subtasks:
   text: lower the bottle into the basket
   goal: (In ketchup_1 basket_1_contain_region)
   init:
-  - (Proximity ketchup_1 basket_1_contain_region ?r)
+  - (Align ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 80
   params:
-  - {name: r, low: 0.04, high: 1.0, easy: low, sets: init, doc: start within this distance (m)}
+  - {name: r, low: 0.02, high: 1.0, easy: low, sets: init, doc: start in hand above the basket within this xy distance (m)}
   ladder:
-  - {r: 0.04}
-  - {r: 0.08}
-  - {r: 0.15}
+  - {r: 0.02}
+  - {r: 0.05}
+  - {r: 0.1}
   - {r: 0.3}
   - {r: 1.0}

@@ -53,12 +53,12 @@ subtasks:
   horizon: 100
   params:
   - {name: d, low: 0.02, high: 0.2, easy: high, sets: goal, doc: xy tolerance (m)}
-  - {name: r, low: 0.15, high: 1.0, easy: low, sets: init, doc: start within this xy distance (m)}
+  - {name: r, low: 0.25, high: 1.0, easy: low, sets: init, doc: start within this xy distance (m)}
   ladder:
-  - {d: 0.1, r: 0.15}
   - {d: 0.05, r: 0.25}
-  - {d: 0.03, r: 0.4}
-  - {d: 0.03, r: 1.0}
+  - {d: 0.03, r: 0.35}
+  - {d: 0.02, r: 0.5}
+  - {d: 0.02, r: 1.0}
 - name: place_pot
   text: set the pot down on the cooking region
   goal: (And (TurnOn flat_stove_1) (On moka_pot_1 flat_stove_1_cook_region))
@@ -68,10 +68,10 @@ subtasks:
   start: previous
   horizon: 80
   params:
-  - {name: r, low: 0.04, high: 1.0, easy: low, sets: init, doc: start within this distance (m)}
+  - {name: r, low: 0.15, high: 1.0, easy: low, sets: init, doc: start within this distance (m; the pot's origin is 7 cm above its base)}
   ladder:
-  - {r: 0.04}
-  - {r: 0.08}
   - {r: 0.15}
+  - {r: 0.2}
   - {r: 0.3}
+  - {r: 0.5}
   - {r: 1.0}

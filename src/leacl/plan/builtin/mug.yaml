@@ -1,6 +1,6 @@
 # Team-written plan for LEACL benchmark task 5: "put the yellow and white mug in the microwave
 # and close it" (the microwave starts open). Five subtasks, as the paper's human experts used:
-# reach the mug, grasp it, carry it into the microwave, put it down inside, close the door.
+# reach the mug, grasp it, carry it into the microwave, let go of it, close the door.
 # Later subtasks start where the previous one succeeded, with held-object starts near the goal
 # at the easy end of their ladders (docs/plans.md, "Held-object starts"); the last one starts
 # with the mug already inside and the door partly shut at its easy end.
@@ -30,7 +30,7 @@ subtasks:
   text: close the fingers on the mug
   goal: (Grasp white_yellow_mug_1 ?a)
   init:
-  - (Reach robot0_gripper white_yellow_mug_1 0.05)
+  - (Reach robot0_gripper white_yellow_mug_1 0.12)
   start: previous
   horizon: 60
   params:
@@ -42,33 +42,25 @@ subtasks:
   - {a: 1.0}
 - name: carry_mug
   text: carry the mug into the microwave
-  goal: (Proximity white_yellow_mug_1 microwave_1_heating_region ?d)
+  goal: (In white_yellow_mug_1 microwave_1_heating_region)
   init:
   - (Proximity white_yellow_mug_1 microwave_1_heating_region ?r)
   start: previous
   horizon: 120
   params:
-  - {name: d, low: 0.0, high: 0.2, easy: high, sets: goal, doc: distance to the heating region (m; 0 = inside)}
-  - {name: r, low: 0.15, high: 1.0, easy: low, sets: init, doc: start within this distance (m)}
+  - {name: r, low: 0.25, high: 1.0, easy: low, sets: init, doc: start with the mug in hand within this distance (m)}
   ladder:
-  - {d: 0.1, r: 0.15}
-  - {d: 0.05, r: 0.25}
-  - {d: 0.02, r: 0.4}
-  - {d: 0.0, r: 1.0}
-- name: put_in_mug
-  text: put the mug down inside the microwave
-  goal: (In white_yellow_mug_1 microwave_1_heating_region)
+  - {r: 0.25}
+  - {r: 0.35}
+  - {r: 0.5}
+  - {r: 1.0}
+- name: release_mug
+  text: let go of the mug and take the hand out of the heating region
+  goal: (And (PlaceIn white_yellow_mug_1 microwave_1_heating_region) (GripperOut microwave_1_heating_region))
   init:
-  - (Proximity white_yellow_mug_1 microwave_1_heating_region ?r)
+  - (In white_yellow_mug_1 microwave_1_heating_region)
   start: previous
   horizon: 60
-  params:
-  - {name: r, low: 0.04, high: 1.0, easy: low, sets: init, doc: start within this distance (m)}
-  ladder:
-  - {r: 0.04}
-  - {r: 0.1}
-  - {r: 0.3}
-  - {r: 1.0}
 - name: close_microwave
   text: close the microwave door
   goal: (And (In white_yellow_mug_1 microwave_1_heating_region) (Close microwave_1 ?f))

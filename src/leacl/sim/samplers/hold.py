@@ -51,6 +51,9 @@ _FIXTURE_APPROACH = (0.0, 0.5, 1.0)
 _HANDLE_BACKOFF = (0.002, 0.008)
 """A site grasp puts the eef this far (m) short of the site centre along the approach, so the
 fingertips stop before the surface behind a handle."""
+_RAY_ABOVE_GOAL = 0.3
+"""The ray for the surface under a goal region starts this far (m) above the region: a region
+may lie inside its fixture's body (a stove's cooking area)."""
 _MARGIN = 0.003
 """Gap (m) kept between the palm and an object's top, and the fingertips and the support."""
 _CLOSE_STEPS = 10
@@ -200,8 +203,13 @@ class _HoldConstructor(_Constructor):
                 z = goal_top + clearance + bottom_below_eef
             else:  # Proximity: the object's origin within the tolerance of the goal's, in 3-D
                 origin_above_bottom = d.xpos[self._object][2] - low[2]
-                # Its bottom stays above an entity goal's top (a plate) or a region's floor.
-                floor = goal_top if isinstance(goal, GeomsBox) else goal.aabb(d)[0][2]
+                # Its bottom stays above an entity goal's top (a plate), or above a region's
+                # floor and the surface under the region (a stove's cooking area).
+                if isinstance(goal, GeomsBox):
+                    floor = goal_top
+                else:
+                    floor = max(goal.aabb(d)[0][2], self._support_z(
+                        d, goal.position(d)[:2], goal_top + _RAY_ABOVE_GOAL))
                 lowest = floor + _MARGIN + origin_above_bottom - goal.position(d)[2]
                 rise = max(lowest, 0.0) + rng.uniform(0.0, 1.0) * max(reach - max(lowest, 0.0),
                                                                       0.0)
@@ -311,7 +319,8 @@ class _HoldConstructor(_Constructor):
         return _unit(np.cos(turn) * axis + np.sin(turn) * side)
 
     def _support_z(self, d: mujoco.MjData, xy: np.ndarray, top: float) -> float:
-        """Height of the surface under the object at ``xy`` (a ray cast down past it)."""
+        """Height of the highest surface below ``top`` at ``xy``, the held object excluded (a
+        ray cast down)."""
         geom = np.zeros(1, dtype=np.int32)
         start = np.array([xy[0], xy[1], top + 0.01])
         down = np.array([0.0, 0.0, -1.0])

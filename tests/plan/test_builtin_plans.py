@@ -1,0 +1,49 @@
+"""The team-written plans for the five benchmark tasks load, and their starts can be built.
+
+Each subtask's easiest and target rungs are instantiated and reset in the task's scene: the
+init literals (held-object starts included) are constructed, and the goal of a rung whose start
+is constructed close to it is not what every start already satisfies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from leacl.plan import instantiate, load_plan, resolve_plan
+from leacl.sim.scene import BENCHMARK_SCENES
+
+TASKS = sorted(BENCHMARK_SCENES)
+SUBTASK_COUNTS = {"drawer": 2, "bowl": 5, "ketchup": 5, "moka": 4, "mug": 5}
+"""The paper's human experts used 2, 5, 6, 4 and 5 (ketchup: the release step is not needed,
+LIBERO's In holds with the bottle still in hand)."""
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_every_benchmark_task_has_a_team_plan_that_loads(task):
+    plan = load_plan(resolve_plan(BENCHMARK_SCENES[task]))
+    assert plan.spec.author == "team"
+    assert len(plan.subtasks) == SUBTASK_COUNTS[task]
+    assert plan.subtasks[0].spec.start == "reset"
+    assert all(s.spec.start == "previous" for s in plan.subtasks[1:])
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("task", TASKS)
+def test_every_subtask_start_builds_at_both_ends_of_its_ladder(task):
+    from leacl.sim.env import LiberoEnv
+
+    plan = load_plan(resolve_plan(BENCHMARK_SCENES[task]))
+    env = LiberoEnv(BENCHMARK_SCENES[task])
+    try:
+        for sub in plan.subtasks:
+            rungs = [sub.spec.ladder[0], sub.spec.ladder[-1]] if sub.spec.ladder else [{}]
+            for rung in rungs:
+                instance = instantiate(sub, dict(rung))
+                at_start = [env.reset(seed=seed, options={"instance": instance})[1]["is_success"]
+                            for seed in range(3)]
+                assert np.isfinite(env.scene.data.qpos).all()
+                if sub.spec.params and rung is rungs[-1]:
+                    assert not all(at_start), f"{sub.name} {rung}: the goal holds at the start"
+    finally:
+        env.close()
