@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import leacl.sim.env  # noqa: F401  (registers leacl/LIBERO-v0)
 from leacl.sim import ENV_ID
 from leacl.sim.env import LiberoEnv
+from leacl.sim.scene import load_init_states
 
 from .conftest import neutralise_stock
 
@@ -131,3 +132,25 @@ def test_separately_built_envs_are_identical(env) -> None:
     finally:
         other.close()
         other.scene.close()
+
+
+def test_initial_states_start_with_objects_at_rest():
+    """LIBERO's living-room states sink the ketchup into the table (it would be launched ~60 cm
+    up); the env's initial states are the settled ones, so nothing moves without an action."""
+    from leacl.sim import state
+
+    env = LiberoEnv("ketchup")
+    try:
+        raw = load_init_states("ketchup")
+        ketchup = env.scene.index.objects["ketchup_1"]
+        for flat, settled in zip(raw[:5], env.init_states[:5], strict=True):
+            state.soft_reset(env.scene, settled)
+            z = env.scene.data.xpos[ketchup.body_id][2]
+            assert state.settle(env.scene) <= 2
+            assert abs(env.scene.data.xpos[ketchup.body_id][2] - z) < 1e-3
+            state.soft_reset(env.scene, flat)
+            for _ in range(4):
+                env.scene.step(np.zeros(7))
+            assert env.scene.data.xpos[ketchup.body_id][2] > z + 0.1  # the raw state launches it
+    finally:
+        env.close()

@@ -46,6 +46,10 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         the BDDL ``obj_of_interest`` (see :func:`~leacl.sim.observation.default_observed_bodies`).
     :param use_init_states: start episodes from LIBERO's shipped initial states (drawn with
         ``self.np_random``); if False, or if the task has none, from the state at build time.
+    :param settle_init_states: let each initial state's objects come to rest under the zero
+        action first (:func:`leacl.sim.state.settle`, done once at construction): LIBERO's
+        states leave objects floating, or sunk into a table and launched, and stock
+        evaluations step dummy actions before the policy starts for that reason.
     :param render_mode: ``None`` or ``"rgb_array"`` (offscreen, see :mod:`leacl.sim.render`).
     """
 
@@ -59,6 +63,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         goal_fn: GoalFn | None = None,
         observed_bodies: Sequence[str] | None = None,
         use_init_states: bool = True,
+        settle_init_states: bool = True,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (256, 256),
         camera: str = "agentview",
@@ -82,6 +87,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self._goal_encoding = np.zeros(goal_dim, dtype=np.float32)
         self._build_state = state.get_flat_state(self.scene)
         self.init_states = self._load_init_states() if use_init_states else None
+        if self.init_states is not None and settle_init_states:
+            self.init_states = self._settled(self.init_states)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
@@ -211,6 +218,16 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"{states.shape}, expected (n, {self.scene.index.state_size})"
             )
         return states
+
+    def _settled(self, states: np.ndarray) -> np.ndarray:
+        """Each initial state after its objects came to rest under the zero action."""
+        out = np.empty_like(states)
+        for i, flat in enumerate(states):
+            state.soft_reset(self.scene, flat)
+            state.settle(self.scene)
+            out[i] = state.get_flat_state(self.scene)
+        state.soft_reset(self.scene, self._build_state)
+        return out
 
     def _draw_init_state(self) -> np.ndarray:
         if self.init_states is None or len(self.init_states) == 0:

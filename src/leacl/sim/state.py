@@ -137,3 +137,31 @@ def soft_reset(scene: Scene, flat: np.ndarray | None = None) -> None:
         clear_dynamics(scene)
         set_robot_joints(scene)
     commit(scene)
+
+
+SETTLE_SPEED = 0.01
+"""Objects count as at rest below this speed (m/s, rad/s)."""
+SETTLE_MAX_STEPS = 60
+"""At most this many control steps (3 s) of settling."""
+
+
+def settle(scene: Scene, max_steps: int = SETTLE_MAX_STEPS) -> int:
+    """Step the zero action (arm held, gripper command unchanged) until every movable object
+    is at rest for two consecutive control steps; the number of steps taken.
+
+    LIBERO's shipped initial states leave objects a few centimetres above their support (and
+    in LIVING_ROOM scenes some below the table top, which launches them); stock evaluations
+    step a few dummy actions before the policy starts for that reason.
+    """
+    dofs = np.concatenate([np.arange(r.dof_adr, r.dof_adr + 6)
+                           for r in scene.index.objects.values()]) if scene.index.objects \
+        else np.zeros(0, dtype=np.int64)
+    still = 0
+    action = np.zeros(7)
+    for step in range(1, max_steps + 1):
+        scene.step(action)
+        moving = dofs.size and float(np.abs(scene.data.qvel[dofs]).max()) >= SETTLE_SPEED
+        still = 0 if moving else still + 1
+        if still >= 2:
+            return step
+    return max_steps
