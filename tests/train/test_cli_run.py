@@ -11,7 +11,7 @@ from leacl.pipeline import PipelineError, choose_plan, find_scene, run_goal
 from leacl.train.config import TrainConfig, parse_settings
 
 DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
-BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
+BLACK_BOWL = "libero_90/KITCHEN_SCENE2_put_the_black_bowl_at_the_back_on_the_plate.bddl"
 
 
 @pytest.fixture
@@ -32,7 +32,7 @@ def test_llm_author_needs_an_endpoint(no_endpoint, tmp_path):
 
 def test_no_team_plan_and_no_endpoint_says_how_to_fix(no_endpoint, tmp_path):
     with pytest.raises(PipelineError, match="no team-written plan"):
-        choose_plan("put the white bowl on the plate", BOWL, tmp_path, "auto")
+        choose_plan("put the black bowl at the back on the plate", BLACK_BOWL, tmp_path, "auto")
 
 
 def test_unknown_author_and_goal_are_refused(tmp_path):

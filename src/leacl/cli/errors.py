@@ -22,10 +22,17 @@ def fail(message: str, code: int = 1) -> NoReturn:
 @contextmanager
 def user_errors() -> Iterator[None]:
     """Turn the errors a user can fix (bad settings, missing or occupied paths, a dead env
-    worker, an unknown goal) into :func:`fail`; anything else is a bug and keeps its traceback."""
+    worker, an unknown goal, a start the samplers cannot build) into :func:`fail`; anything else
+    is a bug and keeps its traceback."""
+    from leacl.sim.samplers.base import ConstructionError
     from leacl.sim.vec_env import WorkerError
 
     try:
         yield
-    except (ValueError, FileExistsError, FileNotFoundError, WorkerError) as exc:
+    except WorkerError as exc:
+        # The worker's traceback ends in the exception that stopped it (e.g. a ConstructionError
+        # naming the literal a start could not build and why): which worker, and that line.
+        lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
+        fail(" ".join(dict.fromkeys([lines[0], lines[-1]])) if lines else "an env worker failed")
+    except (ValueError, FileExistsError, FileNotFoundError, ConstructionError) as exc:
         fail(str(exc))
