@@ -77,3 +77,14 @@ def test_wilson_interval():
     lo, hi = wilson_interval(180, 200)
     assert 0.85 < lo < 0.9 < hi < 0.94
     assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+
+
+def test_a_later_goal_that_becomes_true_skips_the_subtasks_before_it():
+    env = CountingEnv(target_at=None, horizon=20)
+    codes = [*CODES, np.array([1, 1], np.float32)]
+    # Subtask 1's goal never holds, subtask 2's from step 6, subtask 3's only at the start
+    # (it held there, so it cannot pull the chain forward).
+    goals = [lambda t: False, lambda t: t >= 6, lambda t: t == 0]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, codes, 20)
+    assert ep.switch_steps == [6, 6] and ep.reached == 2
+    assert (env.encoding == codes[2]).all()

@@ -46,13 +46,22 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
 
     `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
     `goals[k]` tests subtask k's goal on `env.scene.data`; `codes[k]` is its goal encoding.
-    Several subtasks may complete on the same step (each goal is checked in turn).
+    Several subtasks may complete on the same step (each goal is checked in turn). A policy
+    may also do a subtask's work without its goal ever holding (open a drawer without the grasp
+    predicate holding): when a later subtask's goal becomes true — it did not hold at the start —
+    the subtasks up to it count as passed and the chain goes on after it.
     """
     k, frames, switches, t = 0, [], [], 0
+    held_at_start = [goal(env.scene.data) for goal in goals]
     for t in range(1, horizon + 1):
         obs, _, terminated, truncated, _ = env.step(policy(obs))
         if record:
             frames.append(env.render())
+        ahead = next((j for j in range(len(goals) - 1, k, -1)
+                      if not held_at_start[j] and goals[j](env.scene.data)), None)
+        if ahead is not None:
+            switches += [t] * (ahead - k)
+            k = ahead
         while k < len(goals) and goals[k](env.scene.data):
             switches.append(t)
             k += 1
