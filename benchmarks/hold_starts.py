@@ -59,6 +59,7 @@ def main() -> None:
             built, times = 0, []
             for seed in range(args.seeds):
                 state.soft_reset(scene, inits[seed % len(inits)])
+                state.settle(scene)  # as LiberoEnv's initial states are
                 start = time.perf_counter()
                 try:
                     realize(scene, [formula], np.random.default_rng(seed))

@@ -47,6 +47,7 @@ def start(scenes: dict[str, Scene], key: str, literal: str, seed: int = 0) -> Sc
     if scene is None:
         scene = scenes[key] = Scene.build(key)
     state.soft_reset(scene, load_init_states(key)[seed % 10])
+    state.settle(scene)  # as the env's initial states are: LIBERO's leave objects floating
     formula, diagnostics = parse_formula(literal)
     assert formula is not None, diagnostics
     realize(scene, [formula], np.random.default_rng(seed))
@@ -114,7 +115,36 @@ def test_an_object_out_of_reach_is_reported_and_rolled_back(scenes) -> None:
     state.commit(scene)
     before = state.get_flat_state(scene)
     formula, _ = parse_formula("(Grasp plate_1)")
-    with pytest.raises(ConstructionError, match="out of the arm's reach") as err:
+    with pytest.raises(ConstructionError, match="no IK solution reaches a grasp pose") as err:
         realize(scene, [formula], np.random.default_rng(0), max_attempts=3)
     assert err.value.attempts == 3
     assert np.array_equal(state.get_flat_state(scene), before)
+
+
+def test_an_episode_started_from_a_held_end_state_still_holds():
+    """`start: previous`: the end state of a subtask that ended holding the object (with the
+    finger command, `get_start_state`) starts the next episode holding it, whether or not its
+    init literal (already true) is constructed again."""
+    from leacl.sim.env import LiberoEnv
+    from leacl.spec.instance import Instance
+
+    env = LiberoEnv("bowl")
+    try:
+        lift, _ = parse_formula("(Lift white_bowl_1 0.02)")
+        grasp, _ = parse_formula("(Grasp white_bowl_1)")
+        env.reset(seed=0, options={"instance": Instance(goal=lift, init=(lift,))})
+        held = env.get_start_state()
+        assert len(held) == env.scene.index.state_size + 2
+        for init in ((), (grasp,)):
+            env.reset(seed=1, options={"sim_state": held,
+                                       "instance": Instance(goal=lift, init=init)})
+            for _ in range(5):
+                env.step(np.zeros(7))
+            assert holds(env.scene, "(Lift white_bowl_1)"), f"dropped (init {init})"
+        # A plain LIBERO state of the same moment resets the finger command: the bowl falls.
+        env.reset(seed=1, options={"sim_state": held[:-2]})
+        for _ in range(8):
+            env.step(np.zeros(7))
+        assert not holds(env.scene, "(Lift white_bowl_1)")
+    finally:
+        env.close()

@@ -85,6 +85,20 @@ def test_a_later_goal_that_becomes_true_skips_the_subtasks_before_it():
     # Subtask 1's goal never holds, subtask 2's from step 6, subtask 3's only at the start
     # (it held there, so it cannot pull the chain forward).
     goals = [lambda t: False, lambda t: t >= 6, lambda t: t == 0]
-    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, codes, 20)
+    always = [lambda t: True] * 3
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, codes, 20,
+                         starts=always)
     assert ep.switch_steps == [6, 6] and ep.reached == 2
     assert (env.encoding == codes[2]).all()
+
+
+def test_no_skip_past_a_subtask_whose_effect_the_next_one_needs():
+    # Subtask 2's goal holds from step 6, but subtask 3 needs (say) the stove on, which only
+    # subtask 1 does: the chain stays on subtask 1 until its own goal holds (step 9).
+    env = CountingEnv(target_at=None, horizon=20)
+    codes = [*CODES, np.array([1, 1], np.float32)]
+    goals = [lambda t: t >= 9, lambda t: t >= 6, lambda t: False]
+    starts = [lambda t: True, lambda t: True, lambda t: t >= 9]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, codes, 20,
+                         starts=starts)
+    assert ep.switch_steps == [9, 9] and ep.reached == 2

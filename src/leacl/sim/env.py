@@ -102,7 +102,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         """Soft reset (state writes + ``mj_forward``; no XML reload).
 
         ``options`` (all optional):
-            ``sim_state``: flat LIBERO state ``[time, qpos, qvel]`` to start from.
+            ``sim_state``: flat LIBERO state ``[time, qpos, qvel]`` to start from, or a
+            :meth:`get_start_state` (the same plus the finger command).
             ``instance``: a task instance (goal formula + init overrides); see
             :meth:`_apply_instance`.
             ``goal_fn``: success test for this episode (else the constructor's).
@@ -118,7 +119,13 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         flat = options.get("sim_state")
         if flat is None:
             flat = self._draw_init_state()
-        state.soft_reset(self.scene, flat)
+        size = self.scene.index.state_size
+        if len(flat) not in (size, size + 2):
+            raise ValueError(f"sim_state has {len(flat)} values; expected {size} (a LIBERO state) "
+                             f"or {size + 2} (get_start_state)")
+        state.soft_reset(self.scene, flat[:size])
+        if len(flat) == size + 2:
+            self.scene.controller.gripper_command[:] = flat[size:]
         if options.get("instance") is not None:
             self._apply_instance(options["instance"])
         if "goal_encoding" in options:
@@ -176,8 +183,16 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.goal_fn = self.default_goal_fn
 
     def get_sim_state(self) -> np.ndarray:
-        """Flat ``[time, qpos, qvel]`` of the current state (e.g. to start a later episode)."""
+        """Flat LIBERO state ``[time, qpos, qvel]`` of the current state."""
         return state.get_flat_state(self.scene)
+
+    def get_start_state(self) -> np.ndarray:
+        """The current state as a later episode's start (``options["sim_state"]``): the flat
+        LIBERO state plus the controller's two finger commands, so an object held now is
+        still held when an episode starts here (a flat state alone resets the command, and
+        the fingers open)."""
+        return np.concatenate([state.get_flat_state(self.scene),
+                               self.scene.controller.gripper_command])
 
     def _apply_instance(self, instance: Instance) -> None:
         """Construct the instance's init literals on the restored state and make its goal this

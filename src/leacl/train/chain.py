@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from leacl.plan import Plan, instantiate
+from leacl.spec.model import And
 from leacl.train.stages import GoalEncoder, Stage
 
 ARM_NOISE = 0.02
@@ -41,24 +42,32 @@ class ChainedEpisode:
 
 def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray,
                     goals: Sequence[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
-                    *, record: bool = False) -> ChainedEpisode:
+                    *, record: bool = False,
+                    starts: Sequence[Callable[[Any], bool]] | None = None) -> ChainedEpisode:
     """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
 
     `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
     `goals[k]` tests subtask k's goal on `env.scene.data`; `codes[k]` is its goal encoding.
     Several subtasks may complete on the same step (each goal is checked in turn). A policy
     may also do a subtask's work without its goal ever holding (open a drawer without the grasp
-    predicate holding): when a later subtask's goal becomes true — it did not hold at the start —
-    the subtasks up to it count as passed and the chain goes on after it.
+    predicate holding): when a later subtask j's goal becomes true (it did not hold at the
+    start) and what the subtask after j needs at its start holds too (`starts[j + 1]`: its
+    init literals at the target; the end of the plan needs nothing), the subtasks up to j count
+    as passed and the chain goes on after j. Without `starts`, no subtask is skipped.
     """
     k, frames, switches, t = 0, [], [], 0
     held_at_start = [goal(env.scene.data) for goal in goals]
+
+    def can_skip_to(j: int) -> bool:
+        if starts is None or held_at_start[j] or not goals[j](env.scene.data):
+            return False
+        return j + 1 == len(goals) or starts[j + 1](env.scene.data)
+
     for t in range(1, horizon + 1):
         obs, _, terminated, truncated, _ = env.step(policy(obs))
         if record:
             frames.append(env.render())
-        ahead = next((j for j in range(len(goals) - 1, k, -1)
-                      if not held_at_start[j] and goals[j](env.scene.data)), None)
+        ahead = next((j for j in range(len(goals) - 1, k, -1) if can_skip_to(j)), None)
         if ahead is not None:
             switches += [t] * (ahead - k)
             k = ahead
@@ -95,6 +104,8 @@ class ChainedEvaluator:
         target = applier.compiled(plan.problem.goal)
         self.env.set_goal_fn(lambda scene: target(scene.data))
         self.goals = [applier.compiled(instantiate(s.subtask).goal) for s in stages]
+        self.starts = [applier.compiled(And(instantiate(s.subtask).init))
+                       for s in stages]
         self.codes = [encoder.encode(k, s.subtask.target_params) for k, s in enumerate(stages)]
         self.init_states = (self.env.init_states if self.env.init_states is not None
                             else [self.env.get_sim_state()])
@@ -125,6 +136,7 @@ class ChainedEvaluator:
                 state.commit(env.scene)
                 obs = env._observe()
             yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,
+                                  starts=self.starts,
                                   record=e < record)
 
     def success_rate(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,

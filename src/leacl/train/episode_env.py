@@ -90,5 +90,5 @@ class EpisodeEnv(gym.Wrapper):
             info["at_target"] = spec.at_target
             if info.get("is_success"):
                 scene_env: Any = self.env.unwrapped
-                info["end_state"] = scene_env.get_sim_state()
+                info["end_state"] = scene_env.get_start_state()
         return obs, reward, terminated, truncated, info

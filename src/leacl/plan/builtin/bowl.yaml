@@ -54,7 +54,7 @@ subtasks:
     sets: goal
     doc: gripper closure required inside the bowl's box (1 = both pads touch the bowl)
   ladder:
-  - {a: 0.5}
+  - {a: 0.6}
   - {a: 0.8}
   - {a: 0.95}
   - {a: 1.0}

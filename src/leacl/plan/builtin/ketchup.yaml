@@ -36,7 +36,7 @@ subtasks:
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
-  - {a: 0.5}
+  - {a: 0.6}
   - {a: 0.8}
   - {a: 0.95}
   - {a: 1.0}

@@ -38,7 +38,7 @@ subtasks:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}
   ladder:
-  - {a: 0.5, r: 0.05}
+  - {a: 0.6, r: 0.05}
   - {a: 0.8, r: 0.1}
   - {a: 1.0, r: 0.2}
   - {a: 1.0, r: 0.5}

@@ -3,7 +3,7 @@
 # reach the mug, grasp it, carry it into the microwave, let go of it, close the door.
 # Later subtasks start where the previous one succeeded, with held-object starts near the goal
 # at the easy end of their ladders (docs/plans.md, "Held-object starts"); the last one starts
-# with the mug already inside and the door partly shut at its easy end.
+# with the mug already inside; its ladder asks for the door closed further and further.
 version: 1
 author: team
 target:
@@ -36,7 +36,7 @@ subtasks:
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
-  - {a: 0.5}
+  - {a: 0.6}
   - {a: 0.8}
   - {a: 0.95}
   - {a: 1.0}
@@ -48,11 +48,11 @@ subtasks:
   start: previous
   horizon: 120
   params:
-  - {name: r, low: 0.25, high: 1.0, easy: low, sets: init, doc: start with the mug in hand within this distance (m)}
+  - {name: r, low: 0.4, high: 1.0, easy: low, sets: init, doc: start with the mug in hand within this distance (m; closer starts would put the hand under the microwave's roof)}
   ladder:
-  - {r: 0.25}
-  - {r: 0.35}
+  - {r: 0.4}
   - {r: 0.5}
+  - {r: 0.7}
   - {r: 1.0}
 - name: release_mug
   text: let go of the mug and take the hand out of the heating region

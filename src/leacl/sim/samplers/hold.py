@@ -59,8 +59,11 @@ _MARGIN = 0.003
 _CLOSE_STEPS = 10
 """Control steps (50 ms) with the gripper closing: the command reaches 'closed' after 4, the
 fingers then squeeze."""
-_SETTLE_STEPS = 4
-"""Control steps with the fingers closed after a carry: the grasp's contact forces settle."""
+_SETTLE_STEPS = 20
+"""At most this many control steps with the fingers closed after a carry, until the object
+rests in the hand (a pot held by its handle swings)."""
+_REST_SPEED = 0.02
+"""The held object rests below this speed (m/s)."""
 _CLEARANCE = (0.02, 0.06)
 """Lift/Align: how far (m) the object's bottom is carried above the reference or goal top."""
 _GOAL_FRACTION = 0.8
@@ -110,6 +113,7 @@ class _HoldConstructor(_Constructor):
         scene = self._sampler.scene
         d = scene.data
         base_qpos, base_qvel, base_time = d.qpos.copy(), d.qvel.copy(), d.time
+        self.gripper_command = None
         reasons: dict[str, int] = {}
         for _ in range(max_attempts):
             d.qpos[:], d.qvel[:], d.time = base_qpos, base_qvel, base_time
@@ -137,14 +141,18 @@ class _HoldConstructor(_Constructor):
     def _grasp(self, rng: np.random.Generator) -> str | None:
         scene, ik = self._sampler.scene, self._ik
         m, d = scene.model, scene.data
-        start = d.qpos[ik.qpos_adr].copy()
+        base_qpos, base_time = d.qpos.copy(), d.time
         start_rot = d.site_xmat[ik.site].reshape(3, 3).copy()
         approach_local, finger_local = self._hand_axes(d, start_rot)
-        outcome = "the object is out of the arm's reach"
+        outcome = "no IK solution reaches a grasp pose (out of reach or joint limits)"
         for _ in range(_CANDIDATES):
+            # Every candidate from the attempt's base state: a failed close may have moved
+            # the object (and the sampler's view of it).
+            d.qpos[:], d.time = base_qpos, base_time
+            d.qvel[:] = 0.0
+            mujoco.mj_forward(m, d)
             target, approach, finger = self._candidate(rng, d)
             goal_rot = _frame(approach, finger) @ _frame(approach_local, finger_local).T
-            d.qpos[ik.qpos_adr] = start
             d.qpos[self._finger_adr] = self._finger_open
             reached = ik.solve(target, goal_rot)
             d.qvel[:] = 0.0
@@ -202,21 +210,26 @@ class _HoldConstructor(_Constructor):
                 offset = _in_disc(rng, reach)
                 z = goal_top + clearance + bottom_below_eef
             else:  # Proximity: the object's origin within the tolerance of the goal's, in 3-D
+                centre = goal.position(d)
                 origin_above_bottom = d.xpos[self._object][2] - low[2]
                 # Its bottom stays above an entity goal's top (a plate), or above a region's
-                # floor and the surface under the region (a stove's cooking area).
+                # floor and the surface under the region (a stove's cooking area); inside a
+                # covered region (a microwave) its top stays below the cover.
+                highest = reach
                 if isinstance(goal, GeomsBox):
                     floor = goal_top
                 else:
-                    floor = max(goal.aabb(d)[0][2], self._support_z(
-                        d, goal.position(d)[:2], goal_top + _RAY_ABOVE_GOAL))
-                lowest = floor + _MARGIN + origin_above_bottom - goal.position(d)[2]
-                rise = max(lowest, 0.0) + rng.uniform(0.0, 1.0) * max(reach - max(lowest, 0.0),
-                                                                      0.0)
-                if rise >= reach:
+                    surface, cover = self._surfaces_at(d, centre, goal.aabb(d))
+                    floor = max(goal.aabb(d)[0][2], surface)
+                    if cover is not None:
+                        top_above_origin = box.aabb(d)[1][2] - d.xpos[self._object][2]
+                        highest = min(reach, cover - _MARGIN - top_above_origin - centre[2])
+                lowest = max(floor + _MARGIN + origin_above_bottom - centre[2], -reach)
+                if lowest >= highest:
                     return (f"the object's origin cannot come within {reach / _GOAL_FRACTION:g}"
-                            " m of the goal's without touching it")
-                offset = _in_disc(rng, float(np.sqrt(reach ** 2 - rise ** 2)))
+                            " m of the goal's without touching it or its surroundings")
+                rise = rng.uniform(lowest, highest)
+                offset = _in_disc(rng, float(np.sqrt(max(reach ** 2 - rise ** 2, 0.0))))
                 z = goal.position(d)[2] + rise - origin_above_bottom + bottom_below_eef
             object_to_eef = eef[:2] - box.position(d)[:2]
             target = np.array([*(goal.position(d)[:2] + offset + object_to_eef), z])
@@ -226,8 +239,12 @@ class _HoldConstructor(_Constructor):
         scene.controller.gripper_command[:] = CLOSED_COMMAND
         hold = np.zeros(7)
         hold[6] = 1.0
-        for _ in range(_SETTLE_STEPS):
+        still = 0
+        for _ in range(_SETTLE_STEPS):  # until the object rests in the hand (it may swing)
             scene.step(hold)
+            still = still + 1 if self._speed() < _REST_SPEED else 0
+            if still >= 2:
+                break
         mujoco.mj_forward(scene.model, d)  # contacts of the final state
         if not self._full_grasp(d):
             return "the object slipped out of the fingers when carried"
@@ -298,7 +315,9 @@ class _HoldConstructor(_Constructor):
             xy = centre[:2] + rng.uniform(-0.2, 0.2, 2) * half[:2]
             above_support = high[2] - self._support_z(d, xy, high[2])
             deepest = min(_DEPTH[1], self._palm - _MARGIN, above_support - self._tip - _MARGIN)
-            depth = rng.uniform(min(_DEPTH[0], deepest), max(deepest, _DEPTH[0] / 2))
+            # Too low an object leaves the pads little to hold; take what there is (at least
+            # 2 mm below the top).
+            depth = rng.uniform(min(_DEPTH[0], deepest), deepest) if deepest > 0.002 else 0.002
             target = np.array([*xy, high[2] - depth])
             return target, approach, self._narrow_axis(rng, half, approach)
         angle = rng.uniform(0.0, 2 * np.pi)
@@ -312,8 +331,9 @@ class _HoldConstructor(_Constructor):
                      approach: np.ndarray) -> np.ndarray:
         """The box axis perpendicular to the approach with the smallest extent, turned by up to
         15° at random: the fingers close across the narrow side."""
-        axes = [a for a in np.eye(3) if abs(a @ approach) < 0.5]
-        axis = min(axes, key=lambda a: float(half @ np.abs(a)))
+        across = sorted(np.eye(3), key=lambda a: abs(float(a @ approach)))[:2]
+        axis = min(across, key=lambda a: float(half @ np.abs(a)))
+        axis = _unit(axis - (axis @ approach) * approach)
         turn = rng.uniform(-np.pi / 12, np.pi / 12)
         side = np.cross(approach, axis)
         return _unit(np.cos(turn) * axis + np.sin(turn) * side)
@@ -321,13 +341,29 @@ class _HoldConstructor(_Constructor):
     def _support_z(self, d: mujoco.MjData, xy: np.ndarray, top: float) -> float:
         """Height of the highest surface below ``top`` at ``xy``, the held object excluded (a
         ray cast down)."""
+        distance = self._cast(d, np.array([xy[0], xy[1], top + 0.01]), -1.0)
+        return top - 0.5 if distance is None else top + 0.01 - distance
+
+    def _surfaces_at(self, d: mujoco.MjData, centre: np.ndarray,
+                     box: tuple[np.ndarray, np.ndarray]) -> tuple[float, float | None]:
+        """(the surface an object in a region rests on, the height of what covers the region
+        or None). Covered — something above the centre cuts the region's box, as a
+        microwave's roof does its heating region: the surface is found by a ray down from the
+        centre. Otherwise from above, since a thin region may lie inside its fixture's body (a
+        stove's cooking area, under the burner's top)."""
+        up = self._cast(d, centre, 1.0)
+        if up is not None and centre[2] + up < box[1][2] + _MARGIN:
+            return self._support_z(d, centre[:2], float(centre[2]) - 0.01), float(centre[2]) + up
+        return self._support_z(d, centre[:2], float(centre[2]) + _RAY_ABOVE_GOAL), None
+
+    def _cast(self, d: mujoco.MjData, start: np.ndarray, dz: float) -> float | None:
+        """Distance to the first geom straight down (dz = -1) or up (dz = 1) from ``start``
+        within ``_RAY_ABOVE_GOAL``, the held object excluded; None if there is none."""
         geom = np.zeros(1, dtype=np.int32)
-        start = np.array([xy[0], xy[1], top + 0.01])
-        down = np.array([0.0, 0.0, -1.0])
         exclude = -1 if self._object is None else self._object
-        distance = mujoco.mj_ray(self._sampler.scene.model, d, start, down, None, 1, exclude,
-                                 geom)
-        return top - 0.5 if distance < 0 else float(start[2] - distance)
+        distance = mujoco.mj_ray(self._sampler.scene.model, d, start, np.array([0.0, 0.0, dz]),
+                                 None, 1, exclude, geom)
+        return None if distance < 0 or (dz > 0 and distance > _RAY_ABOVE_GOAL) else distance
 
     def _speed(self) -> float:
         assert self._object is not None

@@ -93,7 +93,7 @@ class InitSampler:
         Literals that already hold are left alone. Families are constructed in a fixed order
         (joints, Reset, On/In, Reach or a hold, GripperOut) and all literals are re-checked at
         the end, so one that a later construction undid is reported, not silently returned. A
-        constructed hold keeps its closed finger command through the final controller resync.
+        constructed hold gets its closed finger command; otherwise the base state's is kept.
         On any
         ``ConstructionError`` the state is rolled back to the base state before re-raising.
         """
@@ -103,10 +103,13 @@ class InitSampler:
                               key=lambda c: _ORDER[c.family])
         scene, d = self.scene, self.scene.data
         base_qpos, base_qvel, base_time = d.qpos.copy(), d.qvel.copy(), d.time
+        fingers = scene.controller.gripper_command.copy()
+        built: list[_Constructor] = []
         try:
             for c in constructors:
                 if not c.holds(d):
                     c.construct(rng, max_attempts)
+                    built.append(c)
             state.clear_dynamics(scene)
             mujoco.mj_forward(scene.model, d)
             for c in constructors:
@@ -116,9 +119,13 @@ class InitSampler:
         except ConstructionError:
             d.qpos[:], d.qvel[:], d.time = base_qpos, base_qvel, base_time
             state.commit(scene)
+            scene.controller.gripper_command[:] = fingers
             raise
         state.commit(scene)
-        for c in constructors:  # a constructed hold keeps its closed fingers
+        # The finger command of the base state is kept (a hold in it stays a hold), unless a
+        # hold was constructed now: then its closed command.
+        scene.controller.gripper_command[:] = fingers
+        for c in built:
             if c.gripper_command is not None:
                 scene.controller.gripper_command[:] = c.gripper_command
 
