@@ -374,3 +374,29 @@ def test_samplers_goals_and_instances_share_one_name_resolver(drawer) -> None:
                             sampler.problem, resolver=resolver)
     finally:
         other.close()
+
+
+def test_task2_init_literal_never_holds_and_in_is_its_substitute() -> None:
+    """Task 2's BDDL says (On white_bowl_1 microwave_1_top_side), but the region's site sits
+    1.3 cm above the microwave's roof and LIBERO's On wants the bowl's origin (its base) above
+    the site: false on every settled initial state, for LIBERO's own check too. The bowl does
+    rest inside that region's box, so (In white_bowl_1 microwave_1_top_side) holds there and is
+    what a plan can construct instead."""
+    from leacl.sim.env import LiberoEnv
+
+    env = LiberoEnv("bowl")
+    try:
+        scene = env.scene
+        for seed in range(3):
+            env.reset(seed=seed)
+            assert not holds(scene, "(On white_bowl_1 microwave_1_top_side)")
+            assert not scene.problem._eval_predicate(["on", "white_bowl_1",
+                                                      "microwave_1_top_side"])
+            assert holds(scene, "(In white_bowl_1 microwave_1_top_side)")
+        realize(scene, [literal("(On white_bowl_1 plate_1)")], np.random.default_rng(0))
+        assert not holds(scene, "(In white_bowl_1 microwave_1_top_side)")
+        realize(scene, [literal("(In white_bowl_1 microwave_1_top_side)")],
+                np.random.default_rng(0))
+        assert holds(scene, "(In white_bowl_1 microwave_1_top_side)")
+    finally:
+        env.close()
