@@ -132,8 +132,10 @@ class _HoldConstructor(_Constructor):
     # --- one attempt --------------------------------------------------------------------
 
     def _attempt(self, rng: np.random.Generator) -> str | None:
-        """Grasp, then carry; None on success, else why the attempt failed."""
-        why = self._grasp(rng)
+        """Grasp (unless the base state already holds the object: then that grasp is kept),
+        then carry; None on success, else why the attempt failed."""
+        held = self.family != "Grasp" and self._full_grasp(self._sampler.scene.data)
+        why = None if held else self._grasp(rng)
         if why is not None or self.family == "Grasp":
             return why
         return self._carry(rng)
