@@ -47,6 +47,9 @@ def main() -> None:
                         help="where the runs go (default: runs/bench_<task>)")
     parser.add_argument("--plan", default=None, help="plan file (default: the built-in plan)")
     parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
+    parser.add_argument("--evaluate-only", action="store_true",
+                        help="do not train: evaluate the finished runs already in --runs (e.g. "
+                             "after `leacl train --resume`) and write the results")
     args = parser.parse_args()
     args.key = BENCHMARK_SCENES[args.task]
     args.plan = args.plan or args.key
@@ -54,18 +57,26 @@ def main() -> None:
     rows = []
     for method in args.methods.split(","):
         run_dir = args.runs / f"{method}-s{args.seed}"
-        if run_dir.exists():
-            shutil.rmtree(run_dir)
-        config = TrainConfig(plan=args.plan, out=str(run_dir), method=method, steps=args.steps,
-                             seed=args.seed, envs=args.envs)
-        start = time.perf_counter()
-        result = train(config, show_progress=sys.stderr.isatty())
-        wall = time.perf_counter() - start
+        if args.evaluate_only:
+            summary = json.loads((run_dir / "final" / "summary.json").read_text())
+            history = json.loads((run_dir / "history.json").read_text())
+            steps, stages = summary["steps"], summary["stages"]
+            wall = sum(h["wall_s"] for h, nxt in zip(history, [*history[1:], None], strict=True)
+                       if nxt is None or nxt["wall_s"] < h["wall_s"])  # summed over resumes
+        else:
+            if run_dir.exists():
+                shutil.rmtree(run_dir)
+            config = TrainConfig(plan=args.plan, out=str(run_dir), method=method,
+                                 steps=args.steps, seed=args.seed, envs=args.envs)
+            start = time.perf_counter()
+            result = train(config, show_progress=sys.stderr.isatty())
+            wall = time.perf_counter() - start
+            steps, stages = result.steps, result.stages
         ev = evaluate_run(run_dir, args.episodes, seed=args.seed)
         rows.append({"method": method, "success": ev.success_rate, "ci95": ev.ci95,
                      "reach": dict(zip(ev.stage_names, ev.stage_reach_rate, strict=True)),
-                     "env_steps": result.steps, "wall_s": wall, "seed": args.seed,
-                     "stages": result.stages, "run_dir": str(run_dir)})
+                     "env_steps": steps, "wall_s": wall, "seed": args.seed,
+                     "stages": stages, "run_dir": str(run_dir)})
         print(_row(rows[-1]), flush=True)
     command = " ".join(["python3", "benchmarks/train_proof.py", *sys.argv[1:]])
     _write(rows, command, args)
