@@ -144,7 +144,8 @@ def test_a_killed_env_worker_ends_training_with_a_clear_error_and_the_run_resume
 
     killer = threading.Thread(target=kill_after_a_checkpoint, daemon=True)
     killer.start()
-    config = small_config(hard_plan, run, steps=50_000, envs=4, envs_per_worker=2)
+    # One held-out worker: the test needs two env workers, not the default pool of one per core.
+    config = small_config(hard_plan, run, steps=50_000, envs=4, envs_per_worker=2, eval_workers=1)
     with pytest.raises(WorkerError, match=r"env worker 1 \(pid \d+, envs 2\.\.3\) died"):
         train(config, show_progress=False)
     killer.join()
