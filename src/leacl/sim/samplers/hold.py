@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from leacl.sim import state
-from leacl.sim.geometry import GeomsBox
+from leacl.sim.geometry import GeomsBox, any_contact, codes_except, contact_pairs
 from leacl.sim.predicates import CompiledFormula
 from leacl.sim.samplers.base import ConstructionError, _Constructor
 from leacl.sim.samplers.ik import ArmIK
@@ -96,18 +96,19 @@ class _HoldConstructor(_Constructor):
             assert owner is not None
             self._object_qpos = scene.index.objects[owner].qpos_adr
             self._object_geoms = resolver.place(Name(owner)).geoms
+            self._object_touching = codes_except(self._object_geoms, sampler.robot_geoms)
         self._owner_body = resolver.owner_body(grip)
         self._full_grasp = sampler.compile(f"(Grasp {grip})")
         """A real two-finger grasp of the gripped place, whatever the literal's `a`."""
         self._names, self._numbers = names, numbers
         self._table_top = resolver.table_top_z
-        _, _, left, right = resolver.gripper()
+        gripper, _, left, right = resolver.gripper()
         self._pads = (int(np.flatnonzero(left)[0]), int(np.flatnonzero(right)[0]))
         index = scene.index
         self._finger_adr = index.gripper_qpos_adr
         self._finger_open = np.array([r[1] if abs(r[1]) > abs(r[0]) else r[0]
                                       for r in scene.model.jnt_range[_finger_joints(scene)]])
-        self._tip, self._palm = _hand_reach(scene, resolver.gripper()[0])
+        self._tip, self._palm = _hand_reach(scene, gripper)
 
     def construct(self, rng: np.random.Generator, max_attempts: int) -> None:
         scene = self._sampler.scene
@@ -275,14 +276,8 @@ class _HoldConstructor(_Constructor):
                 and not self._object_collides())
 
     def _object_collides(self) -> bool:
-        """Whether the held object touches anything but the gripper."""
-        d = self._sampler.scene.data
-        pairs = d.contact.geom[: d.ncon]
-        if pairs.shape[0] == 0:
-            return False
-        a, b = pairs[:, 0], pairs[:, 1]
-        mine, robot = self._object_geoms, self._sampler.robot_geoms
-        return bool(np.any((mine[a] & ~robot[b]) | (mine[b] & ~robot[a])))
+        """Whether the held object touches anything but the robot."""
+        return any_contact(contact_pairs(self._sampler.scene.data), self._object_touching)
 
     # --- grasp geometry -----------------------------------------------------------------
 

@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 
 from leacl.sim import state
-from leacl.sim.geometry import body_geoms, subtree_bodies
+from leacl.sim.geometry import any_contact, body_geoms, codes_except, contact_pairs, subtree_bodies
 from leacl.sim.names import NameResolver
 from leacl.sim.predicates import MIN_TOLERANCE, CompiledFormula, compile_formula
 from leacl.sim.samplers.base import (
@@ -193,13 +193,7 @@ class InitSampler:
     def robot_collides(self, held: np.ndarray | None = None) -> bool:
         """Whether an arm-borne geom touches a non-robot geom (after ``mj_forward``), other
         than the geoms of a ``held`` object (a geom mask)."""
-        pairs = self.scene.data.contact.geom[: self.scene.data.ncon]
-        if pairs.shape[0] == 0:
-            return False
-        a, b = pairs[:, 0], pairs[:, 1]
-        arm, ignored = self.arm_geoms, self.robot_geoms
-        if held is not None:
-            ignored = ignored | held
-        return bool(np.any((arm[a] & ~ignored[b]) | (arm[b] & ~ignored[a])))
+        ignored = self.robot_geoms if held is None else self.robot_geoms | held
+        return any_contact(contact_pairs(self.scene.data), codes_except(self.arm_geoms, ignored))
 
 
