@@ -131,7 +131,6 @@ def test_separately_built_envs_are_identical(env) -> None:
             np.testing.assert_array_equal(env.step(action)[0], other.step(action)[0])
     finally:
         other.close()
-        other.scene.close()
 
 
 def test_initial_states_start_with_objects_at_rest():
@@ -154,3 +153,22 @@ def test_initial_states_start_with_objects_at_rest():
             assert env.scene.data.xpos[ketchup.body_id][2] > z + 0.1  # the raw state launches it
     finally:
         env.close()
+
+
+def test_a_closed_env_frees_its_scene() -> None:
+    """Nothing keeps a closed env's scene (MuJoCo model, robosuite objects: ~0.3 GB) alive, so
+    a process that builds envs one after another (tests, evaluation) does not grow."""
+    import gc
+    import weakref
+
+    from leacl.sim.samplers import sampler_for
+
+    env = LiberoEnv("drawer")
+    env.reset(seed=0)
+    sampler_for(env.scene)  # per-scene caches must not hold the scene either
+    scene = weakref.ref(env.scene)
+    env.close()
+    env.close()  # closing twice is harmless
+    del env
+    gc.collect()
+    assert scene() is None

@@ -249,7 +249,6 @@ def bench_vec(key: str, cfg: BenchConfig) -> VecResult:
 
     in_process = _wall_rate(cfg.vec_steps, step)
     env.close()
-    env.scene.close()
     return VecResult(scene=key, in_process_sps=in_process, one_worker_sps=vec_rate(1),
                      two_workers_sps=vec_rate(2))
 

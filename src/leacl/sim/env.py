@@ -163,9 +163,11 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._renderer.render(self.scene.data, self._camera)
 
     def close(self) -> None:
+        """Release the renderer and the scene; the env cannot be stepped afterwards."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        self.scene.close()
 
     # ------------------------------------------------------------------------- extensions
     def set_goal_encoding(self, values: np.ndarray) -> None:

@@ -182,6 +182,9 @@ class Scene:
             eef_site_id=self.index.eef_site_id,
         )
         self.controller = OscController(self.model, self.data, arm, self.index.n_substeps)
+        self.derived: dict[type, Any] = {}
+        """Objects built from this scene once and kept while it lives, keyed by their type (e.g.
+        its init sampler); they may refer back to the scene, the garbage collector frees both."""
 
     @classmethod
     def build(
@@ -232,8 +235,10 @@ class Scene:
         return bool(self.problem._check_success())
 
     def close(self) -> None:
-        """Release the stock env (and with it the MuJoCo model and data)."""
-        self.control_env.close()
+        """Release the stock env (and with it the MuJoCo model and data); closing twice is a
+        no-op (LIBERO's own ``close`` fails the second time)."""
+        if hasattr(self.control_env, "env"):
+            self.control_env.close()
 
 
 def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:

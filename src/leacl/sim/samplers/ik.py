@@ -37,12 +37,21 @@ class ArmIK:
         self._high = limits[:, 1] - _JOINT_MARGIN
         self.base_body = int(model.jnt_bodyid[ids[0]])
         """The arm's first link: where the robot stands."""
+        self._rest = np.clip(index.arm_init_qpos, self._low, self._high)
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
 
     def solve(self, target: np.ndarray, goal_rot: np.ndarray) -> bool:
-        """Damped least squares from the current arm qpos toward ``target`` / ``goal_rot`` (in
-        place, kinematics only); whether it converged within the tolerances."""
+        """Damped least squares toward ``target`` / ``goal_rot`` (in place, kinematics only),
+        from the current arm qpos and, if that does not converge (a far or awkward start), once
+        more from the arm's rest posture; whether it converged within the tolerances."""
+        if self._descend(target, goal_rot):
+            return True
+        self.scene.data.qpos[self.qpos_adr] = self._rest
+        return self._descend(target, goal_rot)
+
+    def _descend(self, target: np.ndarray, goal_rot: np.ndarray) -> bool:
+        """One damped-least-squares run from the current arm qpos."""
         m, d = self.scene.model, self.scene.data
         site, qadr, dof = self.site, self.qpos_adr, self.dof_adr
         weight = np.array([1.0, 1.0, 1.0, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT, _IK_ROT_WEIGHT])

@@ -3,7 +3,6 @@ all of an instance's literals in order."""
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Sequence
 
 import mujoco
@@ -48,15 +47,13 @@ def realize(scene: Scene, literals: Sequence[Formula], rng: np.random.Generator,
     sampler_for(scene).realize(literals, rng, max_attempts=max_attempts)
 
 
-_SAMPLERS: weakref.WeakKeyDictionary[Scene, InitSampler] = weakref.WeakKeyDictionary()
-
-
 def sampler_for(scene: Scene) -> InitSampler:
-    """The scene's :class:`InitSampler`, built on first use (it parses the scene's BDDL)."""
-    sampler = _SAMPLERS.get(scene)
+    """The scene's :class:`InitSampler`, built on first use (it parses the scene's BDDL) and kept
+    in ``scene.derived``, so it is freed with the scene."""
+    sampler = scene.derived.get(InitSampler)
     if sampler is None:
         sampler = InitSampler(scene)
-        _SAMPLERS[scene] = sampler
+        scene.derived[InitSampler] = sampler
     return sampler
 
 
