@@ -55,20 +55,21 @@ subtasks:
   - {h: 0.0}
   - {h: 0.03}
 - name: carry_ketchup
-  text: carry the bottle over the basket
-  goal: (Align ketchup_1 basket_1_contain_region ?d)
+  text: carry the bottle low over the basket
+  goal: (And (Align ketchup_1 basket_1_contain_region ?d) (Proximity ketchup_1 basket_1_contain_region ?z))
   init:
   - (Align ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 100
   params:
   - {name: d, low: 0.02, high: 0.2, easy: high, sets: goal, doc: xy tolerance (m)}
+  - {name: z, low: 0.1, high: 0.35, easy: high, sets: goal, doc: the bottle ends within this distance of the basket (m) so it is carried low}
   - {name: r, low: 0.2, high: 1.0, easy: low, sets: init, doc: start within this xy distance (m)}
   ladder:
-  - {d: 0.1, r: 0.2}
-  - {d: 0.05, r: 0.3}
-  - {d: 0.03, r: 0.45}
-  - {d: 0.03, r: 1.0}
+  - {d: 0.1, z: 0.35, r: 0.2}
+  - {d: 0.05, z: 0.25, r: 0.3}
+  - {d: 0.03, z: 0.2, r: 0.45}
+  - {d: 0.03, z: 0.2, r: 1.0}
 - name: lower_ketchup
   text: lower the bottle into the basket
   goal: (In ketchup_1 basket_1_contain_region)

@@ -44,8 +44,8 @@ subtasks:
   - {a: 1.0, r: 0.5}
   - {a: 1.0, r: 1.0}
 - name: carry_pot
-  text: carry the pot over the stove's cooking region
-  goal: (Align moka_pot_1 flat_stove_1_cook_region ?d)
+  text: carry the pot low over the stove's cooking region
+  goal: (And (Align moka_pot_1 flat_stove_1_cook_region ?d) (Proximity moka_pot_1 flat_stove_1_cook_region ?z))
   init:
   - (TurnOn flat_stove_1)
   - (Align moka_pot_1 flat_stove_1_cook_region ?r)
@@ -53,12 +53,13 @@ subtasks:
   horizon: 100
   params:
   - {name: d, low: 0.02, high: 0.2, easy: high, sets: goal, doc: xy tolerance (m)}
+  - {name: z, low: 0.15, high: 0.4, easy: high, sets: goal, doc: the pot ends within this distance of the cooking region (m) so it is carried low}
   - {name: r, low: 0.25, high: 1.0, easy: low, sets: init, doc: start within this xy distance (m)}
   ladder:
-  - {d: 0.05, r: 0.25}
-  - {d: 0.03, r: 0.35}
-  - {d: 0.02, r: 0.5}
-  - {d: 0.02, r: 1.0}
+  - {d: 0.05, z: 0.4, r: 0.25}
+  - {d: 0.03, z: 0.3, r: 0.35}
+  - {d: 0.02, z: 0.25, r: 0.5}
+  - {d: 0.02, z: 0.25, r: 1.0}
 - name: place_pot
   text: set the pot down on the cooking region
   goal: (And (TurnOn flat_stove_1) (On moka_pot_1 flat_stove_1_cook_region))
