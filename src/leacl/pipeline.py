@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-Author = Literal["auto", "team", "llm"]
-AUTHORS: tuple[str, ...] = ("auto", "team", "llm")
+Author = Literal["auto", "team", "llm", "offline"]
+AUTHORS: tuple[str, ...] = ("auto", "team", "llm", "offline")
 
 
 class PipelineError(ValueError):
@@ -76,8 +76,9 @@ def find_scene(goal: str) -> SceneMatch:
 
 def choose_plan(goal: str, scene: str, out: Path, author: str) -> tuple[Path, str]:
     """The plan file for ``scene`` and who wrote it: the team's built-in plan (``team``), an LLM
-    author's (``llm``, written to ``out/authored_plan.yaml``), or ``auto``: llm when an endpoint
-    is configured, else team."""
+    author's (``llm``), the offline author's (``offline``, checked in the simulator), both
+    written to ``out/authored_plan.yaml``; or ``auto``: the team's plan when one ships, else
+    the LLM's when an endpoint is configured, else the offline author's."""
     from leacl.author.llm import LLMConfig
     from leacl.plan import builtin_plan_for
 
@@ -85,24 +86,47 @@ def choose_plan(goal: str, scene: str, out: Path, author: str) -> tuple[Path, st
         raise PipelineError(f"author must be one of {', '.join(AUTHORS)}, got {author!r}")
     configured = LLMConfig.from_env().is_configured
     builtin = builtin_plan_for(scene)
-    if author == "team" or (author == "auto" and not configured):
+    if author == "auto":
+        author = "team" if builtin is not None else "llm" if configured else "offline"
+    if author == "team":
         if builtin is None:
             raise PipelineError(
-                f"no team-written plan for {scene}; configure an LLM endpoint "
-                "(LEACL_LLM_BASE_URL, LEACL_LLM_MODEL; see docs/llm.md) or write a plan and use "
-                "`leacl train PLAN`")
+                f"no team-written plan for {scene}; use --author offline, configure an LLM "
+                "endpoint (LEACL_LLM_BASE_URL, LEACL_LLM_MODEL; see docs/llm.md), or write a "
+                "plan and use `leacl train PLAN`")
         return builtin, "team"
+    from leacl.plan import save_plan
+
+    if author == "offline":
+        plan = offline_plan(goal, scene)
+        out.mkdir(parents=True, exist_ok=True)
+        return save_plan(plan, out / "authored_plan.yaml"), "offline"
     if not configured:
         raise PipelineError("the llm author needs LEACL_LLM_BASE_URL and LEACL_LLM_MODEL "
-                            "(see docs/llm.md)")
+                            "(see docs/llm.md); --author offline needs neither")
     from leacl.author.llm import LLMClient
     from leacl.author.llm_author import author_plan
-    from leacl.plan import save_plan
 
     out.mkdir(parents=True, exist_ok=True)
     with LLMClient(LLMConfig.from_env(), call_log=out / "llm_calls.jsonl") as client:
         plan = author_plan(goal, scene, client, transcript_path=out / "plan.transcript.md")
     return save_plan(plan, out / "authored_plan.yaml"), "llm"
+
+
+def offline_plan(goal: str, scene: str, *, sim_check: bool = True) -> Any:
+    """The offline author's plan (``leacl.plan.Plan``) for ``scene``, checked in the simulator
+    unless ``sim_check`` is off; a PipelineError with every finding when it fails."""
+    from leacl.author.offline import OfflineAuthorError, author_offline
+
+    try:
+        if not sim_check:
+            return author_offline(goal, scene)
+        from leacl.sim.plan_check import PlanChecker
+
+        with PlanChecker(scene) as checker:
+            return author_offline(goal, scene, check=checker.check_subtask)
+    except OfflineAuthorError as err:
+        raise PipelineError("; ".join([str(err), *err.findings])) from None
 
 
 def run_goal(goal: str, *, out: Path, episodes: int, author: str = "auto",

@@ -30,9 +30,16 @@ def test_llm_author_needs_an_endpoint(no_endpoint, tmp_path):
         choose_plan("open the bottom drawer of the cabinet", DRAWER, tmp_path, "llm")
 
 
-def test_no_team_plan_and_no_endpoint_says_how_to_fix(no_endpoint, tmp_path):
+@pytest.mark.sim
+def test_no_team_plan_and_no_endpoint_falls_back_to_the_offline_author(no_endpoint, tmp_path):
+    from leacl.plan import load_plan
+
+    path, used = choose_plan("put the black bowl at the back on the plate", BLACK_BOWL,
+                             tmp_path, "auto")
+    assert used == "offline" and path == tmp_path / "authored_plan.yaml"
+    assert load_plan(path).spec.author == "offline"
     with pytest.raises(PipelineError, match="no team-written plan"):
-        choose_plan("put the black bowl at the back on the plate", BLACK_BOWL, tmp_path, "auto")
+        choose_plan("put the black bowl at the back on the plate", BLACK_BOWL, tmp_path, "team")
 
 
 def test_unknown_author_and_goal_are_refused(tmp_path):

@@ -28,7 +28,7 @@ from typing import Any
 from leacl.author.llm import LLMClient
 from leacl.author.prompts import Prompt, load_prompt
 from leacl.author.reflection import AuthoringError, Reflector, Transcript
-from leacl.author.scene_description import describe_scene
+from leacl.author.scene_description import describe_scene, load_scene
 from leacl.author.schemas import (
     METATASK_SCHEMA,
     METATASK_SCHEMA_NAME,
@@ -39,11 +39,10 @@ from leacl.author.schemas import (
 )
 from leacl.plan.plan import PLAN_VERSION, Plan, PlanError, plan_from_dict
 from leacl.plan.schema import CONTROL_FREQ
-from leacl.spec.catalogue import catalogue
 from leacl.spec.diagnostics import Diagnostic, Severity
 from leacl.spec.model import Atom, Formula, Problem, Variable, atoms, substitute, variables
 from leacl.spec.printer import format_formula, format_number
-from leacl.spec.reader import load, parse_formula
+from leacl.spec.reader import parse_formula
 from leacl.spec.validate import bind_arguments, validate
 from leacl.spec.vocabulary import Param, lookup
 from leacl.spec.vocabulary_doc import vocabulary_markdown
@@ -132,7 +131,7 @@ def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds:
     lo, hi = ladder_size
     if not 2 <= lo <= hi:
         raise ValueError(f"ladder_size must satisfy 2 <= low <= high, got {ladder_size}")
-    bddl_ref, scene = _scene(scene_bddl)
+    bddl_ref, scene = load_scene(scene_bddl)
     prompts = {name: load_prompt(name, version) for name, version in PROMPT_VERSIONS.items()}
     record = transcript if transcript is not None else Transcript(title="")
     record.title = f'Authoring transcript: "{goal}"'
@@ -148,16 +147,6 @@ def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds:
     finally:
         if transcript_path is not None:
             record.write(transcript_path)
-
-
-def _scene(ref: str | Path) -> tuple[str, Problem]:
-    """The plan's `target.bddl` (the catalogue key when there is one) and the parsed scene."""
-    entry = catalogue().resolve(str(ref))
-    path = entry.path if entry is not None else Path(ref)
-    if not path.is_file():
-        raise FileNotFoundError(f"no LIBERO task or BDDL file {str(ref)!r}; "
-                                "see `leacl tasks --search`")
-    return (entry.key if entry is not None else str(path.resolve())), load(path).unwrap()
 
 
 class _Author:

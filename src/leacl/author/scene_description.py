@@ -9,11 +9,25 @@ validator accepts in a spec for this scene (`validate.SceneNames`), with its LIB
 from __future__ import annotations
 
 from collections.abc import Iterable
+from pathlib import Path
 
+from leacl.spec.catalogue import catalogue
 from leacl.spec.model import Problem
 from leacl.spec.printer import format_formula
+from leacl.spec.reader import load
 from leacl.spec.validate import SceneNames
 from leacl.spec.vocabulary import ARTICULATIONS, EFFECTOR_NAMES, virtual_sites_for
+
+
+def load_scene(ref: str | Path) -> tuple[str, Problem]:
+    """The plan's ``target.bddl`` for ``ref`` (its catalogue key when it has one, else the
+    file's absolute path) and the parsed scene; FileNotFoundError with a hint otherwise."""
+    entry = catalogue().resolve(str(ref))
+    path = entry.path if entry is not None else Path(ref)
+    if not path.is_file():
+        raise FileNotFoundError(f"no LIBERO task or BDDL file {str(ref)!r}; "
+                                "see `leacl tasks --search`")
+    return (entry.key if entry is not None else str(path.resolve())), load(path).unwrap()
 
 
 def describe_scene(problem: Problem) -> str:

@@ -1,13 +1,15 @@
-"""`leacl plan "GOAL"`: have an LLM author a curriculum plan file for a LIBERO task.
+"""`leacl plan "GOAL"`: author a curriculum plan file for a LIBERO task.
 
-A thin layer over `leacl.author.llm_author.author_plan`: it resolves the scene, builds the LLM
-client from flags and `LEACL_LLM_*` variables, and writes the plan, its transcript and the call
-log side by side (`plan.yaml`, `plan.transcript.md`, `plan.llm_calls.jsonl`).
+A thin layer over the authors: `leacl.author.llm_author.author_plan` (an LLM; the client from
+flags and `LEACL_LLM_*` variables; the plan, its transcript and the call log are written side by
+side: `plan.yaml`, `plan.transcript.md`, `plan.llm_calls.jsonl`) and
+`leacl.author.offline.author_offline` (no model; the default when no endpoint is configured).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import typer
 from rich.console import Console
@@ -37,9 +39,15 @@ def plan(
     cache_mode: str = typer.Option(None, "--cache-mode", help="use | refresh | replay "
                                    "(default: $LEACL_LLM_CACHE_MODE, else use)."),
     rounds: int = typer.Option(3, "--rounds", min=0, help="Reflection rounds per answer."),
+    author: str = typer.Option("auto", "--author", help="llm (an OpenAI-compatible endpoint), "
+                               "offline (symbolic operators on the scene's goal, no model), or "
+                               "auto: llm when an endpoint is configured, else offline."),
+    sim_check: bool = typer.Option(True, "--sim-check/--no-sim-check", help="Build every "
+                                   "offline subtask's start in the simulator at both ends of its "
+                                   "ladder and refuse a plan that fails."),
     force: bool = typer.Option(False, "--force", help="Replace an existing plan file."),
 ) -> None:
-    """Decompose GOAL with an LLM into subtasks, specs and difficulty ladders; write a plan."""
+    """Decompose GOAL into subtasks, specs and difficulty ladders; write a plan."""
     from leacl.author.llm import LLMClient, LLMConfig, LLMConfigError, LLMError
     from leacl.author.llm_author import AuthoringError, author_plan
     from leacl.pipeline import PipelineError, find_scene
@@ -56,9 +64,15 @@ def plan(
                 typer.echo(f"note: {found.note()}", err=True)
         except PipelineError as err:
             fail(f"{err} (--scene)", code=2)
+    if author not in ("auto", "llm", "offline"):
+        fail(f"--author must be auto, llm or offline, got {author!r}", code=2)
     try:
         config = LLMConfig.from_env(base_url=llm_base_url, model=model, cache_mode=cache_mode)
-        if not config.model or (config.cache_mode != "replay" and not config.is_configured):
+        usable = bool(config.model) and (config.cache_mode == "replay" or config.is_configured)
+        if author == "offline" or (author == "auto" and not usable):
+            _write_offline(goal, scene, out, sim_check)
+            return
+        if not usable:
             raise LLMConfigError(_NO_ENDPOINT)
         client = LLMClient(config, call_log=out.with_suffix(".llm_calls.jsonl"))
     except LLMConfigError as err:
@@ -70,11 +84,31 @@ def plan(
         except (AuthoringError, LLMError) as err:
             fail(f"{err} (transcript: {transcript})")
     save_plan(result, out)
-    table = Table(title=f"{len(result.subtasks)} subtasks for {goal!r} ({result.spec.target.bddl})")
+    _print_plan(result, goal)
+    typer.echo(f"plan: {out}\ntranscript: {transcript}")
+
+
+def _write_offline(goal: str, scene: str, out: Path, sim_check: bool) -> None:
+    from leacl.pipeline import PipelineError, offline_plan
+    from leacl.plan import save_plan
+
+    typer.echo("author: offline (no LLM endpoint is used)"
+               + ("; checking every subtask in the simulator" if sim_check else ""), err=True)
+    try:
+        result = offline_plan(goal, scene, sim_check=sim_check)
+    except PipelineError as err:
+        fail(str(err))
+    save_plan(result, out)
+    _print_plan(result, goal)
+    typer.echo(f"plan: {out}")
+
+
+def _print_plan(result: Any, goal: str) -> None:
+    table = Table(title=f"{len(result.subtasks)} subtasks for {goal!r} ({result.spec.target.bddl}"
+                  f", author: {result.spec.author})")
     for column in ("#", "name", "goal", "params", "rungs"):
         table.add_column(column, overflow="fold")
     for sub in result.subtasks:
         table.add_row(str(sub.index + 1), sub.name, sub.spec.goal,
                       ", ".join(p.name for p in sub.spec.params) or "-", str(len(sub.spec.ladder)))
     Console().print(table)
-    typer.echo(f"plan: {out}\ntranscript: {transcript}")

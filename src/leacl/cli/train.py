@@ -109,12 +109,13 @@ def run(
     episodes: int = typer.Option(50, "--episodes", help="Chained evaluation episodes."),
     out: Path = typer.Option(None, "--out", help="Run directory (default "
                              "runs/<task>-<date>-<time>)."),
-    author: str = typer.Option("auto", "--author", help="Where the plan comes from: llm (needs "
-                               "LEACL_LLM_BASE_URL/LEACL_LLM_MODEL), team (a built-in plan), or "
-                               "auto: llm when an endpoint is configured, else team."),
+    author: str = typer.Option("auto", "--author", help="Where the plan comes from: team (a "
+                               "built-in plan), llm (needs LEACL_LLM_BASE_URL/LEACL_LLM_MODEL), "
+                               "offline (no model), or auto: team when a built-in plan exists, "
+                               "else llm when an endpoint is configured, else offline."),
     settings: list[str] = typer.Option([], "--set", help=_SET_HELP),
 ) -> None:
-    """Find the scene, take its plan (LLM author or team-written), train, evaluate."""
+    """Find the scene, take its plan (team-written, LLM or offline author), train, evaluate."""
     from leacl.pipeline import find_scene, run_goal
 
     def announce(scene: str, plan_path: Path, used: str) -> None:

@@ -1,0 +1,87 @@
+"""The simulator check of a plan: every subtask's start can be built, its goal is not already
+met there, and a short random rollout from it stays stable.
+
+Each subtask is checked at the easy end of its ladder and at its target, from LIBERO's own
+initial states (the fallback start of a ``start: previous`` subtask whose predecessor has no
+end state yet; docs/plans.md, "Held-object starts"). Findings are one line each, naming the
+subtask and the rung, so a model can be told by reflection and a person can fix the file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from leacl.plan.plan import Plan, Subtask, instantiate
+from leacl.sim.env import LiberoEnv
+from leacl.sim.samplers import ConstructionError
+from leacl.spec.instance import Instance
+
+SEEDS = (0, 1, 2)
+"""Initial states each rung is built on."""
+ROLLOUT_STEPS = 20
+"""Random control steps (1 s) a built start must survive without MuJoCo warnings or NaN."""
+
+
+class PlanChecker:
+    """Checks subtasks of plans for one scene; holds one env (build cost ~1 s), ``close()`` it."""
+
+    def __init__(self, bddl: str, *, seeds: Sequence[int] = SEEDS,
+                 rollout_steps: int = ROLLOUT_STEPS):
+        self.env = LiberoEnv(bddl, horizon=rollout_steps + 1)
+        self.seeds = tuple(seeds)
+        self.rollout_steps = rollout_steps
+
+    def close(self) -> None:
+        self.env.close()
+
+    def __enter__(self) -> PlanChecker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def check_plan(self, plan: Plan) -> list[str]:
+        """Findings for every subtask of ``plan`` (empty: it passes)."""
+        return [finding for sub in plan.subtasks for finding in self.check_subtask(sub)]
+
+    def check_subtask(self, sub: Subtask) -> list[str]:
+        ladder = sub.spec.ladder
+        rungs = {"easy end": dict(ladder[0]), "target": dict(ladder[-1])} if ladder else {
+            "target": {}}
+        findings: list[str] = []
+        for label, values in rungs.items():
+            where = f"subtask '{sub.name}' at its {label}" + (f" {values}" if values else "")
+            found = self.check_instance(instantiate(sub, values),
+                                        goal_may_hold=label != "target" or not sub.spec.params)
+            findings += [f"{where}: {f}" for f in found]
+        return findings
+
+    def check_instance(self, instance: Instance, *, goal_may_hold: bool = False) -> list[str]:
+        """Findings for one instance: an unbuildable start (the sampler's reason), a goal that
+        already holds at every start (unless ``goal_may_hold``: a subtask without parameters
+        is judged by its chained start alone, which LIBERO's initial states cannot show), an
+        unstable rollout."""
+        findings: list[str] = []
+        holds = []
+        rng = np.random.default_rng(0)
+        for seed in self.seeds:
+            try:
+                _, info = self.env.reset(seed=seed, options={"instance": instance})
+            except ConstructionError as err:
+                return [f"its start cannot be built: {err}"]
+            holds.append(bool(info["is_success"]))
+            for _ in range(self.rollout_steps):
+                _, _, terminated, truncated, step_info = self.env.step(
+                    rng.uniform(-1.0, 1.0, 7).astype(np.float32))
+                if step_info.get("sim_unstable"):
+                    findings.append(f"the simulation became unstable within "
+                                    f"{self.rollout_steps} random steps (initial state {seed})")
+                    break
+                if terminated or truncated:
+                    break
+        if holds and all(holds) and not goal_may_hold:
+            findings.append("its goal already holds at the start, so the subtask teaches "
+                            "nothing; tighten the goal or change the start")
+        return findings
