@@ -318,7 +318,8 @@ def test_cli_plan_writes_plan_and_transcript(openai_server, tmp_path):
     openai_server.script(*BOWL_SCRIPT)
     out = tmp_path / "plan.yaml"
     result = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(out), "--llm-base-url",
-                                 openai_server.base_url, "--model", "test-model"],
+                                 openai_server.base_url, "--model", "test-model",
+                                 "--no-sim-check"],
                            env={"LEACL_LLM_CACHE": str(tmp_path / "cache")})
     assert result.exit_code == 0, result.output
     plan = plan_from_dict(yaml.safe_load(out.read_text()))
@@ -329,7 +330,7 @@ def test_cli_plan_writes_plan_and_transcript(openai_server, tmp_path):
 
     again = tmp_path / "again" / "plan.yaml"
     replay = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(again), "--model", "test-model",
-                                 "--cache-mode", "replay"],
+                                 "--cache-mode", "replay", "--no-sim-check"],
                            env={"LEACL_LLM_CACHE": str(tmp_path / "cache"),
                                 "LEACL_LLM_BASE_URL": ""})
     assert replay.exit_code == 0, replay.output
@@ -337,8 +338,9 @@ def test_cli_plan_writes_plan_and_transcript(openai_server, tmp_path):
     assert len(openai_server.chat_requests) == 10
 
 
-def test_cli_plan_without_endpoint_says_how_to_configure(tmp_path):
-    result = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(tmp_path / "p.yaml")],
+def test_cli_plan_llm_without_endpoint_says_how_to_configure(tmp_path):
+    result = runner.invoke(app, ["plan", BOWL_GOAL, "--out", str(tmp_path / "p.yaml"),
+                                 "--author", "llm"],
                            env={"LEACL_LLM_BASE_URL": "", "LEACL_LLM_MODEL": "",
                                 "LEACL_LLM_CACHE": str(tmp_path / "cache")})
     assert result.exit_code == 2

@@ -8,6 +8,8 @@ side: `plan.yaml`, `plan.transcript.md`, `plan.llm_calls.jsonl`) and
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +28,10 @@ _NO_ENDPOINT = (
 )
 
 
+_MANUAL_MODEL = "manual"
+"""The model name paste mode records when --model does not say which model answered."""
+
+
 def plan(
     goal: str = typer.Argument(..., help='The target task, e.g. "put the white bowl on the '
                                'plate".'),
@@ -42,9 +48,15 @@ def plan(
     author: str = typer.Option("auto", "--author", help="llm (an OpenAI-compatible endpoint), "
                                "offline (symbolic operators on the scene's goal, no model), or "
                                "auto: llm when an endpoint is configured, else offline."),
-    sim_check: bool = typer.Option(True, "--sim-check/--no-sim-check", help="Build every "
-                                   "offline subtask's start in the simulator at both ends of its "
-                                   "ladder and refuse a plan that fails."),
+    sim_check: bool = typer.Option(True, "--sim-check/--no-sim-check", help="Build subtasks "
+                                   "in the simulator: the offline author's at both ends of each "
+                                   "ladder (a failure is an error), an LLM's at the target (a "
+                                   "failure goes back to the model)."),
+    manual: bool = typer.Option(False, "--manual", help="Paste mode: print each request and "
+                                "read the model's reply from stdin (end it with a line END); "
+                                "for chat UIs without an API."),
+    exchange: Path = typer.Option(None, "--exchange", help="Paste mode through a folder: write "
+                                  "req-NNN.md there and wait for resp-NNN.txt.", file_okay=False),
     force: bool = typer.Option(False, "--force", help="Replace an existing plan file."),
 ) -> None:
     """Decompose GOAL into subtasks, specs and difficulty ladders; write a plan."""
@@ -66,26 +78,59 @@ def plan(
             fail(f"{err} (--scene)", code=2)
     if author not in ("auto", "llm", "offline"):
         fail(f"--author must be auto, llm or offline, got {author!r}", code=2)
+    pasted = manual or exchange is not None
+    if pasted and author == "offline":
+        fail("--manual/--exchange give a model's answers; they do not go with --author offline",
+             code=2)
     try:
-        config = LLMConfig.from_env(base_url=llm_base_url, model=model, cache_mode=cache_mode)
+        config = LLMConfig.from_env(base_url=llm_base_url, model=model or (
+            _MANUAL_MODEL if pasted else None), cache_mode=cache_mode)
         usable = bool(config.model) and (config.cache_mode == "replay" or config.is_configured)
-        if author == "offline" or (author == "auto" and not usable):
+        if author == "offline" or (author == "auto" and not usable and not pasted):
             _write_offline(goal, scene, out, sim_check)
             return
-        if not usable:
+        if not usable and not pasted:
             raise LLMConfigError(_NO_ENDPOINT)
-        client = LLMClient(config, call_log=out.with_suffix(".llm_calls.jsonl"))
+        client = LLMClient(config, call_log=out.with_suffix(".llm_calls.jsonl"),
+                           responder=_responder(manual, exchange))
     except LLMConfigError as err:
         fail(str(err), code=2)
     transcript = out.with_suffix(".transcript.md")
-    with client:
+    with client, _spec_checker(scene, sim_check) as check:
         try:
-            result = author_plan(goal, scene, client, rounds=rounds, transcript_path=transcript)
+            result = author_plan(goal, scene, client, rounds=rounds, transcript_path=transcript,
+                                 sim_check=check)
         except (AuthoringError, LLMError) as err:
             fail(f"{err} (transcript: {transcript})")
     save_plan(result, out)
     _print_plan(result, goal)
     typer.echo(f"plan: {out}\ntranscript: {transcript}")
+
+
+def _responder(manual: bool, exchange: Path | None) -> Any:
+    """The paste-mode responder the flags ask for, None for a served model."""
+    from leacl.author.llm.manual import ExchangeResponder, StdinResponder
+
+    if exchange is not None:
+        return ExchangeResponder(exchange, announce=lambda text: typer.echo(text, err=True))
+    return StdinResponder() if manual else None
+
+
+@contextmanager
+def _spec_checker(scene: str, enabled: bool) -> Iterator[Any]:
+    """The LLM author's simulator hook: a spec at its target values must build and stay
+    stable on LIBERO's initial states (None when disabled)."""
+    if not enabled:
+        yield None
+        return
+    from leacl.author.scene_description import load_scene
+    from leacl.sim.plan_check import PlanChecker
+    from leacl.spec.instance import Instance
+
+    scene_init = len(load_scene(scene)[1].init)
+    with PlanChecker(scene) as checker:
+        yield lambda problem: checker.check_instance(
+            Instance(goal=problem.goal, init=problem.init[scene_init:]), goal_may_hold=True)
 
 
 def _write_offline(goal: str, scene: str, out: Path, sim_check: bool) -> None:

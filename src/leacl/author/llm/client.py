@@ -40,6 +40,7 @@ from leacl.author.llm.jsonout import (
     extract_json_object,
     validate,
 )
+from leacl.author.llm.manual import ManualRequest, Responder
 from leacl.author.llm.pricing import PRICES_PER_MTOK, estimate_cost_usd
 from leacl.author.llm.retry import backoff_delay, retry_after_s
 
@@ -99,6 +100,8 @@ class LLMClient:
     :param clock: monotonic seconds, for latencies.
     :param rng: jitter source for backoff.
     :param prices: USD per million (input, output) tokens by model, see `pricing`.
+    :param responder: paste mode (`manual.py`): each call goes to this responder (a person)
+        instead of an endpoint, which is then not needed.
 
     The client remembers which structured-output kind the server accepted, so a server without
     `json_schema` support costs one rejected request per client, not per call.
@@ -113,10 +116,11 @@ class LLMClient:
         clock: Callable[[], float] = time.monotonic,
         rng: random.Random | None = None,
         prices: Mapping[str, tuple[float, float]] = PRICES_PER_MTOK,
+        responder: Responder | None = None,
     ) -> None:
         if not config.model:
             raise LLMConfigError(f"no model configured: set {ENV_MODEL} or pass model=...")
-        if config.cache_mode != "replay" and not config.is_configured:
+        if responder is None and config.cache_mode != "replay" and not config.is_configured:
             raise LLMConfigError(
                 f"no LLM endpoint configured: set {ENV_BASE_URL} (e.g. https://api.openai.com/v1 "
                 "or http://localhost:11434/v1) or pass base_url=...; only cache_mode='replay' "
@@ -131,6 +135,8 @@ class LLMClient:
         self._rng = rng if rng is not None else random.Random()
         self._prices = prices
         self._format_index = 0
+        self._responder = responder
+        self._manual_requests = 0
         self._openai = (
             openai.OpenAI(base_url=config.base_url, api_key=config.api_key or _NO_KEY,
                           max_retries=0, timeout=config.timeout_s)
@@ -235,7 +241,16 @@ class LLMClient:
 
     def _call(self, round_: _Round, schema: Mapping[str, Any], schema_name: str,
               purpose: str) -> str:
-        """Send one round, retrying transient failures and stepping down format kinds."""
+        """Send one round, retrying transient failures and stepping down format kinds (paste
+        mode: hand it to the responder, the answer format spelled out)."""
+        if self._responder is not None:
+            self._manual_requests += 1
+            round_.attempts += 1
+            round_.response_format = "manual"
+            return self._responder(ManualRequest(
+                self._manual_requests, purpose,
+                _with_format_instructions(round_.conversation, schema, schema_name), schema,
+                schema_name))
         client = self._require_openai()
         retries = 0
         while True:
