@@ -122,3 +122,38 @@ def test_an_unanswered_exchange_request_times_out_with_what_to_do(tmp_path):
             NoAnswerError, match="resp-001.txt after 0.05 s; write the reply there"):
         author_plan(DRAWER_GOAL, DRAWER, client)
     assert (tmp_path / "x" / "req-001.md").is_file()
+
+
+def test_v2_prompts_name_the_constructible_starts_and_v1_answers_still_replay(tmp_path):
+    """The v2 spec writer lists the predicates the simulator can build at a start (from the
+    vocabulary); a cache recorded with the v1 prompts replays with --prompts v1 only."""
+    from leacl.author.llm import CacheMissError
+    from leacl.author.llm_author import PROMPT_SETS
+    from leacl.author.prompts import load_prompt
+    from leacl.spec.vocabulary import PREDICATES
+
+    v2 = load_prompt("spec_writer", PROMPT_SETS["v2"]["spec_writer"])
+    assert "constructible" in v2.placeholders
+    assert "constructible" not in load_prompt("spec_writer", 1).placeholders
+    requests: list[str] = []
+
+    def person(request):
+        requests.append(request.markdown())
+        return json.dumps(DRAWER_SCRIPT[len(requests) - 1])
+
+    config = LLMConfig(model="manual", cache_dir=tmp_path / "cache")
+    with LLMClient(config, responder=person) as client:
+        v1 = author_plan(DRAWER_GOAL, DRAWER, client, prompts="v1")
+    spec_request = requests[1]
+    assert "Only these\n   predicates can be constructed" not in spec_request
+    replay = LLMConfig(model="manual", cache_dir=tmp_path / "cache", cache_mode="replay")
+    with LLMClient(replay) as client:
+        assert author_plan(DRAWER_GOAL, DRAWER, client, prompts="v1") == v1
+        with pytest.raises(CacheMissError):
+            author_plan(DRAWER_GOAL, DRAWER, client)  # v2 asks other questions
+    requests.clear()
+    with LLMClient(LLMConfig(model="manual", cache_dir=tmp_path / "c2"),
+                   responder=person) as client:
+        author_plan(DRAWER_GOAL, DRAWER, client)
+    constructible = [p.signature() for p in PREDICATES if p.init_realizable]
+    assert all(f"`{sig}`" in requests[1] for sig in constructible)

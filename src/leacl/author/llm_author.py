@@ -44,7 +44,7 @@ from leacl.spec.model import Atom, Formula, Problem, Variable, atoms, substitute
 from leacl.spec.printer import format_formula, format_number
 from leacl.spec.reader import parse_formula
 from leacl.spec.validate import bind_arguments, validate
-from leacl.spec.vocabulary import Param, lookup
+from leacl.spec.vocabulary import PREDICATES, Param, lookup
 from leacl.spec.vocabulary_doc import vocabulary_markdown
 
 __all__ = ["AuthoringError", "SimCheck", "Transcript", "author_plan"]
@@ -53,8 +53,14 @@ SimCheck = Callable[[Problem], list[str]]
 """Simulator check of a subtask at its target values: findings, one line each; [] passes."""
 
 MAX_SUBTASKS = 12
-PROMPT_VERSIONS = {"task_planner": 1, "spec_writer": 1, "metatask": 1, "reflection": 1}
-"""The prompt file version each stage uses (`prompts/<name>.v<N>.md`); see docs/prompts.md."""
+PROMPT_SETS: dict[str, dict[str, int]] = {
+    "v1": {"task_planner": 1, "spec_writer": 1, "metatask": 1, "reflection": 1},
+    "v2": {"task_planner": 1, "spec_writer": 2, "metatask": 2, "reflection": 1},
+}
+"""The prompt file version each stage uses (`prompts/<name>.v<N>.md`) per prompt set; v2 adds
+initial-state parameters. Recorded v1 answers replay with ``prompts="v1"``; docs/prompts.md."""
+PROMPTS = "v2"
+"""The prompt set used unless another is asked for."""
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")  # as `SubtaskSpec.name`
 
 
@@ -115,7 +121,7 @@ class SubtaskDraft:
 def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds: int = 3,
                 sim_check: SimCheck | None = None, transcript_path: str | Path | None = None,
                 ladder_size: tuple[int, int] = (5, 10),
-                transcript: Transcript | None = None) -> Plan:
+                transcript: Transcript | None = None, prompts: str = PROMPTS) -> Plan:
     """Author a curriculum plan for `goal` in the scene `scene_bddl` with the model behind `client`.
 
     :param goal: the target task in natural language.
@@ -125,6 +131,7 @@ def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds:
     :param transcript_path: where to write the Markdown transcript (also written on failure).
     :param ladder_size: least and most vectors per ladder (the paper's D).
     :param transcript: a `Transcript` to fill, for callers that read rounds (benchmarks).
+    :param prompts: the prompt set (`PROMPT_SETS`), "v2" unless replaying v1 answers.
     :returns: the validated plan; `dump_plan`/`save_plan` write it.
     :raises AuthoringError: an answer still failed its checks after `rounds` rounds.
     """
@@ -132,16 +139,18 @@ def author_plan(goal: str, scene_bddl: str | Path, client: LLMClient, *, rounds:
     if not 2 <= lo <= hi:
         raise ValueError(f"ladder_size must satisfy 2 <= low <= high, got {ladder_size}")
     bddl_ref, scene = load_scene(scene_bddl)
-    prompts = {name: load_prompt(name, version) for name, version in PROMPT_VERSIONS.items()}
+    if prompts not in PROMPT_SETS:
+        raise ValueError(f"prompts must be one of {', '.join(PROMPT_SETS)}, got {prompts!r}")
+    loaded = {name: load_prompt(name, version) for name, version in PROMPT_SETS[prompts].items()}
     record = transcript if transcript is not None else Transcript(title="")
     record.title = f'Authoring transcript: "{goal}"'
     record.header.update({
         "scene": bddl_ref, "model": client.config.model or "", "reflection rounds": str(rounds),
-        "prompts": ", ".join(p.ref for p in prompts.values()),
+        "prompts": ", ".join(p.ref for p in loaded.values()),
         "ladder size": f"{lo}..{hi}",
     })
-    reflector = Reflector(client, record, rounds=rounds, prompt=prompts["reflection"])
-    author = _Author(goal, bddl_ref, scene, prompts, reflector, sim_check, ladder_size)
+    reflector = Reflector(client, record, rounds=rounds, prompt=loaded["reflection"])
+    author = _Author(goal, bddl_ref, scene, loaded, reflector, sim_check, ladder_size)
     try:
         return author.run()
     finally:
@@ -196,8 +205,11 @@ class _Author:
         listing = "\n".join(f"{i + 1}. `{n}`: {t}" for i, (n, t) in enumerate(subtasks))
         previous = "\n".join(f"{i + 1}. `{d.name}`\n{d.spec_text()}"
                              for i, d in enumerate(drafts)) or "(none yet)"
-        messages = self.prompts["spec_writer"].render(
-            **self.context, control_hz=CONTROL_FREQ, goal=self.goal, subtask_list=listing,
+        prompt = self.prompts["spec_writer"]
+        extra = ({"constructible": _constructible()} if "constructible" in prompt.placeholders
+                 else {})
+        messages = prompt.render(
+            **self.context, **extra, control_hz=CONTROL_FREQ, goal=self.goal, subtask_list=listing,
             previous_specs=previous, index=index + 1, name=name, text=text)
         subject = f"subtask {index + 1} '{name}'"
 
@@ -279,6 +291,12 @@ class _Author:
         return {"version": PLAN_VERSION, "author": "llm",
                 "target": {"bddl": self.bddl_ref, "language": self.goal},
                 "subtasks": entries}
+
+
+def _constructible() -> str:
+    """The predicates the simulator can make true at a start, from the vocabulary (so a prompt
+    stays true as samplers are added)."""
+    return ", ".join(f"`{p.signature()}`" for p in PREDICATES if p.init_realizable)
 
 
 def _check_planner(data: dict[str, Any]) -> list[str]:

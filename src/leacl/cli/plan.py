@@ -45,6 +45,8 @@ def plan(
     cache_mode: str = typer.Option(None, "--cache-mode", help="use | refresh | replay "
                                    "(default: $LEACL_LLM_CACHE_MODE, else use)."),
     rounds: int = typer.Option(3, "--rounds", min=0, help="Reflection rounds per answer."),
+    prompts: str = typer.Option("v2", "--prompts", help="Prompt set: v2 (initial-state "
+                                "parameters) or v1 (to replay answers recorded with it)."),
     author: str = typer.Option("auto", "--author", help="llm (an OpenAI-compatible endpoint), "
                                "offline (symbolic operators on the scene's goal, no model), or "
                                "auto: llm when an endpoint is configured, else offline."),
@@ -99,8 +101,8 @@ def plan(
     with client, _spec_checker(scene, sim_check) as check:
         try:
             result = author_plan(goal, scene, client, rounds=rounds, transcript_path=transcript,
-                                 sim_check=check)
-        except (AuthoringError, LLMError) as err:
+                                 sim_check=check, prompts=prompts)
+        except (AuthoringError, LLMError, ValueError) as err:
             fail(f"{err} (transcript: {transcript})")
     save_plan(result, out)
     _print_plan(result, goal)
