@@ -172,6 +172,12 @@ def _unique_names(subtasks: list[_Subtask]) -> None:
             sub.name = f"{sub.name}_{count + 1}"
 
 
+def _first_of(versions: list[_Subtask]) -> _Subtask:
+    """The first version, the others its fallbacks (in order)."""
+    versions[0].fallbacks = versions[1:]
+    return versions[0]
+
+
 def _words(name: str) -> str:
     """``white_bowl_1`` -> ``white bowl``: how a subtask's text names a thing (instance
     numbers dropped)."""
@@ -262,14 +268,7 @@ class _Decomposer:
         key = _words(obj).replace(" ", "_")
         reach = self._reach(grip, thing)
         reach.name = f"reach_{key}"
-        grasps = []
-        for near in (0.05, 0.08, 0.12):  # the hand starts this close (m); wider when blocked
-            grasp = _Subtask(f"grasp_{key}", f"close the fingers on {thing}",
-                             f"(Grasp {grip} ?a)", self._kept(f"(Reach {GRIPPER} {grip} {near:g})"),
-                             horizon=60)
-            grasp.slot("a", "Grasp", "a", "goal", "low", [0.6, 0.8, 0.95, 1.0])
-            grasps.append(grasp)
-        grasp, grasp.fallbacks = grasps[0], grasps[1:]
+        grasp = _first_of([self._grasp(key, grip, thing, near) for near in (0.05, 0.08, 0.12)])
         support = self._support(obj)
         lift = _Subtask(f"lift_{key}", f"lift {thing} off its support",
                         f"(Lift {obj}{f' {support}' if support else ''} ?h)",
@@ -277,15 +276,11 @@ class _Decomposer:
         lift.slot("h", "Lift", "h", "goal", "low", [0.0, 0.02, 0.05])
         final = f"({relation} {obj} {dest})"
         if self._inside_fixture(relation, dest):
-            carries = []
-            for ladder in ([0.4, 0.5, 0.7, 1.0], [0.5, 0.6, 0.8, 1.0], [0.6, 0.7, 0.85, 1.0]):
-                carry = _Subtask(f"carry_{key}", f"carry {thing} into {there}",
-                                 self._goal(final), self._kept(f"(Proximity {obj} {dest} ?r)"),
-                                 horizon=120)
-                carry.slot("r", "Proximity", "d", "init", "low", ladder)
-                carries.append(carry)
-            carries[0].fallbacks = carries[1:]
-            steps = [reach, grasp, lift, carries[0]]
+            carry = _first_of([
+                self._held_near(f"carry_{key}", f"carry {thing} into {there}", final, obj, dest,
+                                ladder, horizon=120)
+                for ladder in ([0.4, 0.5, 0.7, 1.0], [0.5, 0.6, 0.8, 1.0], [0.6, 0.7, 0.85, 1.0])])
+            steps = [reach, grasp, lift, carry]
         else:
             carry = _Subtask(f"carry_{key}", f"carry {thing} low over {there}",
                              f"(And (Align {obj} {dest} ?d) (Proximity {obj} {dest} ?z))",
@@ -293,16 +288,12 @@ class _Decomposer:
             carry.slot("d", "Align", "d", "goal", "high", [0.1, 0.05, 0.03, 0.03])
             carry.slot("z", "Proximity", "d", "goal", "high", [0.3, 0.2, 0.15, 0.15])
             carry.slot("r", "Align", "d", "init", "low", [0.3, 0.35, 0.45, 1.0])
-            places = []
-            for ladder in ([0.05, 0.08, 0.11, 0.15], [0.08, 0.1, 0.12, 0.15],
-                           [0.12, 0.15, 0.2, 0.25]):  # a pot's origin is 7 cm above its base
-                place = _Subtask(f"place_{key}", f"put {thing} {relation.lower()} {there}",
-                                 self._goal(final), self._kept(f"(Proximity {obj} {dest} ?r)"),
-                                 horizon=80)
-                place.slot("r", "Proximity", "d", "init", "low", ladder)
-                places.append(place)
-            places[0].fallbacks = places[1:]
-            steps = [reach, grasp, lift, carry, places[0]]
+            put = f"put {thing} {relation.lower()} {there}"
+            place = _first_of([  # the last for a pot, whose origin is 7 cm above its base
+                self._held_near(f"place_{key}", put, final, obj, dest, ladder, horizon=80)
+                for ladder in ([0.05, 0.08, 0.11, 0.15], [0.08, 0.1, 0.12, 0.15],
+                               [0.12, 0.15, 0.2, 0.25])])
+            steps = [reach, grasp, lift, carry, place]
         if followed:  # let go and take the hand out before the next literal's subtasks
             left = f"(PlaceIn {obj} {dest})" if dest in self.names.regions else final
             steps.append(_Subtask(f"release_{key}",
@@ -310,6 +301,21 @@ class _Decomposer:
                                   self._goal(left, f"(GripperOut {dest})"),
                                   self._kept(final), horizon=60))
         return steps
+
+    def _grasp(self, key: str, grip: str, thing: str, near: float) -> _Subtask:
+        """Grasp, the hand starting within ``near`` m of the grip place."""
+        sub = _Subtask(f"grasp_{key}", f"close the fingers on {thing}", f"(Grasp {grip} ?a)",
+                       self._kept(f"(Reach {GRIPPER} {grip} {near:g})"), horizon=60)
+        sub.slot("a", "Grasp", "a", "goal", "low", [0.6, 0.8, 0.95, 1.0])
+        return sub
+
+    def _held_near(self, name: str, text: str, final: str, obj: str, dest: str,
+                   ladder: list[float], *, horizon: int) -> _Subtask:
+        """A subtask achieving ``final`` that starts with obj held within ``?r`` of dest."""
+        sub = _Subtask(name, text, self._goal(final),
+                       self._kept(f"(Proximity {obj} {dest} ?r)"), horizon=horizon)
+        sub.slot("r", "Proximity", "d", "init", "low", ladder)
+        return sub
 
     def _articulate(self, predicate: str, target: str) -> list[_Subtask]:
         handle = self._handle(target)
