@@ -15,6 +15,7 @@ from leacl.plan.plan import (
     instantiate,
     load_plan,
     plan_from_dict,
+    recorded_plan_for,
     resolve_plan,
     save_plan,
 )
@@ -25,6 +26,7 @@ __all__ = [
     "PlanError",
     "Subtask",
     "builtin_plan_for",
+    "recorded_plan_for",
     "dump_plan",
     "instantiate",
     "load_plan",

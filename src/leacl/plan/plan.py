@@ -30,6 +30,7 @@ from leacl.teachers.space import Dim, TaskSpace
 
 PLAN_VERSION = 1
 _BUILTIN = files("leacl.plan") / "builtin"
+_RECORDED = files("leacl.plan") / "recorded"
 
 
 class PlanError(ValueError):
@@ -276,7 +277,17 @@ def resolve_plan(ref: str) -> Path:
 
 def builtin_plan_for(key: str) -> Path | None:
     """The team-written plan for a catalogue key (`suite/file.bddl`), if one ships."""
-    for entry in _BUILTIN.iterdir():
+    return _shipped_plan(_BUILTIN, key)
+
+
+def recorded_plan_for(key: str) -> Path | None:
+    """The recorded LLM plan (a language model's zero-shot answers, `benchmarks/llm/`) for a
+    catalogue key, if one ships: the inputs of the paper's LEACL row."""
+    return _shipped_plan(_RECORDED, key)
+
+
+def _shipped_plan(folder: Any, key: str) -> Path | None:
+    for entry in folder.iterdir():
         if entry.name.endswith(".yaml"):
             data = yaml.safe_load(entry.read_text(encoding="utf-8"))
             if isinstance(data, dict) and data.get("target", {}).get("bddl") == key:
