@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from leacl.cli import doctor, plan, spec, tasks, teachers
+from leacl.cli import doctor, experiment, plan, spec, tasks, teachers
 from leacl.cli import sim as sim_cli
 from leacl.cli import train as train_cli
 
@@ -35,6 +35,7 @@ app.command("plan")(plan.plan)
 app.command("train")(train_cli.train)
 app.command("evaluate")(train_cli.evaluate)
 app.command("run")(train_cli.run)
+app.add_typer(experiment.app, name="experiment")
 
 
 def main() -> None:

@@ -1,0 +1,141 @@
+"""One grid cell, start to end: its plan, training (or resuming) it, evaluating it.
+
+Each step runs the ``leacl`` command in a child process, so a cell that crashes (a bug, a
+killed worker, memory) is recorded with its error and the grid goes on. ``cell.json`` says
+what happened; a cell whose evaluation JSON exists is finished and is never run again.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from leacl.experiment.grid import Cell, GridSpec
+from leacl.fileio import atomic_write_text
+
+
+@dataclass
+class CellResult:
+    cell: str
+    status: str  # "done", "failed" or "skipped" (already finished)
+    error: str = ""
+    train_s: float = 0.0
+    eval_s: float = 0.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def eval_file(cell: Cell, spec: GridSpec, root: Path) -> Path:
+    return cell.folder(root) / "run" / f"eval_seed{cell.seed}_n{spec.episodes}.json"
+
+
+def plan_for(cell: Cell, folder: Path) -> tuple[Path, str]:
+    """The plan file a cell trains on and the trainer method: ``human`` the team's plan;
+    ``leacl``, ``no-acl`` and ``sparse`` the recorded LLM plan when one ships, else the offline
+    author's (written into the cell folder); no-acl trains its subtasks at their targets,
+    sparse only the target task."""
+    from leacl.plan import builtin_plan_for, recorded_plan_for
+    from leacl.sim.scene import BENCHMARK_SCENES
+
+    key = BENCHMARK_SCENES[cell.task]
+    if cell.method == "human":
+        plan = builtin_plan_for(key)
+        if plan is None:
+            raise FileNotFoundError(f"no team-written plan for {key}")
+        return plan, "leacl"
+    recorded = recorded_plan_for(key)
+    if recorded is None:
+        path = folder / "plan.yaml"
+        if not path.is_file():
+            from leacl.pipeline import offline_plan
+            from leacl.plan import save_plan
+            from leacl.spec.catalogue import catalogue
+
+            entry = catalogue().resolve(key)
+            assert entry is not None
+            save_plan(offline_plan(entry.language, key), path)
+        recorded = path
+    return recorded, cell.method if cell.method in ("no-acl", "sparse") else "leacl"
+
+
+def run_cell(cell: Cell, spec: GridSpec, root: Path) -> CellResult:
+    """Train and evaluate ``cell`` (resuming a killed training); never raises for the cell's
+    own failures, which are returned and written to ``cell.json``."""
+    folder = cell.folder(root)
+    if eval_file(cell, spec, root).is_file():
+        return CellResult(cell.label, "skipped")
+    folder.mkdir(parents=True, exist_ok=True)
+    result = CellResult(cell.label, "failed")
+    _write_status(folder, {**result.as_dict(), "status": "running"})
+    try:
+        plan, method = plan_for(cell, folder)
+        run = folder / "run"
+        budget = spec.steps[cell.task]
+        start = time.perf_counter()
+        train = _train_command(run, plan, method, cell.seed, budget, spec.settings)
+        if train is not None:
+            _leacl(train, folder / "train.log")
+        result.train_s = time.perf_counter() - start
+        start = time.perf_counter()
+        _leacl(["evaluate", str(run), "--episodes", str(spec.episodes), "--seed",
+                str(cell.seed)], folder / "evaluate.log")
+        result.eval_s = time.perf_counter() - start
+        result.status = "done"
+    except (CellFailure, OSError, ValueError) as err:
+        result.error = str(err)
+    _write_status(folder, result.as_dict())
+    return result
+
+
+def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
+                   settings: dict[str, Any]) -> list[str] | None:
+    """The ``leacl train`` arguments that bring ``run`` to ``budget`` env steps: a new run, a
+    resume of a killed one (extended when the budget grew), or None when it is finished."""
+    if not (run / "config.yaml").is_file():
+        sets = [arg for k, v in settings.items()
+                for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
+        return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
+                str(budget), "--out", str(run), *sets]
+    from leacl.train.config import TrainConfig
+
+    configured = TrainConfig.load(run / "config.yaml").steps
+    if (run / "final" / "model.zip").is_file() and _steps_done(run) >= budget:
+        return None
+    return ["train", "--resume", str(run), *(["--steps", str(budget)] if budget > configured
+                                             else [])]
+
+
+class CellFailure(RuntimeError):
+    """A ``leacl`` step of a cell exited with an error (its last line, and where the log is)."""
+
+
+def _leacl(args: list[str], log: Path) -> None:
+    with log.open("w", encoding="utf-8") as out:
+        code = subprocess.call([sys.executable, "-m", "leacl", *args], stdout=out,
+                               stderr=subprocess.STDOUT)
+    if code != 0:
+        lines = [line for line in log.read_text(encoding="utf-8").splitlines() if line.strip()]
+        last = lines[-1].strip() if lines else f"exit code {code}"
+        raise CellFailure(f"leacl {args[0]} failed: {last} (log: {log})")
+
+
+def _steps_done(run: Path) -> int:
+    from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+
+    ckpt = latest_checkpoint(run)
+    return int(read_checkpoint(ckpt)[2]["steps"]) if ckpt is not None else 0
+
+
+def _write_status(folder: Path, data: dict[str, Any]) -> None:
+    atomic_write_text(folder / "cell.json", json.dumps(data, indent=2) + "\n")
+
+
+def read_status(cell: Cell, root: Path) -> dict[str, Any] | None:
+    path = cell.folder(root) / "cell.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None

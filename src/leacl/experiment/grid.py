@@ -1,0 +1,159 @@
+"""An experiment grid: tasks x methods x seeds, its settings and where each cell lives.
+
+A grid directory holds ``grid.yaml`` (the settings, written once) and one folder per cell,
+``cells/<task>/<method>-s<seed>/``: an ordinary run directory (``run/``, as ``leacl train``
+writes it), the cell's evaluation JSON in it, and ``cell.json`` (status, error, times).
+docs/experiments.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from leacl.fileio import atomic_write_text
+
+METHODS = ("leacl", "human", "no-acl", "sparse", "league")
+"""The paper's rows (Table 1): LEACL, the human curriculum, LEACL w/o ACL, sparse reward,
+LEAGUE."""
+DEFAULT_STEPS = 500_000
+
+
+class GridError(ValueError):
+    """Bad grid settings, or a directory that holds another grid."""
+
+
+@dataclass(frozen=True)
+class Cell:
+    task: str
+    method: str
+    seed: int
+
+    @property
+    def label(self) -> str:
+        return f"{self.task}/{self.method}-s{self.seed}"
+
+    def folder(self, root: Path) -> Path:
+        return root / "cells" / self.task / f"{self.method}-s{self.seed}"
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """What a grid runs. ``tasks`` are benchmark task keys (``drawer``, ``bowl``, ...);
+    ``steps`` maps each task to its env-step budget; ``settings`` are ``TrainConfig`` overrides
+    for every cell (``--set`` syntax values)."""
+
+    tasks: tuple[str, ...]
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
+    steps: dict[str, int]
+    episodes: int = 1000
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from leacl.sim.scene import BENCHMARK_SCENES
+
+        problems = []
+        unknown = [t for t in self.tasks if t not in BENCHMARK_SCENES]
+        if unknown or not self.tasks:
+            problems.append(f"tasks {unknown or '(none)'}: choose from "
+                            f"{', '.join(BENCHMARK_SCENES)}")
+        bad = [m for m in self.methods if m not in METHODS]
+        if bad or not self.methods:
+            problems.append(f"methods {bad or '(none)'}: choose from {', '.join(METHODS)}")
+        if not self.seeds or any(s < 0 for s in self.seeds) or len(set(self.seeds)) < len(
+                self.seeds):
+            problems.append(f"seeds {list(self.seeds)}: give distinct seeds >= 0")
+        if self.episodes < 1:
+            problems.append(f"episodes {self.episodes}: must be >= 1")
+        missing = [t for t in self.tasks if self.steps.get(t, 0) < 1]
+        if missing:
+            problems.append(f"steps: no budget >= 1 for {missing}")
+        if problems:
+            raise GridError("; ".join(problems))
+
+    @classmethod
+    def from_flags(cls, tasks: str, methods: str, seeds: str, steps: str, episodes: int,
+                   settings: dict[str, Any] | None = None) -> GridSpec:
+        """From the CLI's comma lists; ``steps`` is one number for every task or
+        ``task=N,...`` per task."""
+        task_list = tuple(t.strip() for t in tasks.split(",") if t.strip())
+        try:
+            seed_list = tuple(int(s) for s in seeds.split(",") if s.strip())
+        except ValueError:
+            raise GridError(f"seeds {seeds!r}: give integers, e.g. 0,1,2") from None
+        return cls(task_list, tuple(m.strip() for m in methods.split(",") if m.strip()),
+                   seed_list, _steps(steps, task_list), episodes, dict(settings or {}))
+
+    @classmethod
+    def from_yaml(cls, path: Path) -> GridSpec:
+        try:
+            data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as err:
+            raise GridError(f"{path}: cannot read it ({err})") from None
+        if not isinstance(data, dict):
+            raise GridError(f"{path}: expected a mapping with tasks, methods, seeds, steps")
+        known = {"tasks", "methods", "seeds", "steps", "episodes", "settings"}
+        extra = sorted(set(data) - known)
+        if extra:
+            raise GridError(f"{path}: unknown keys {extra}; the keys are {sorted(known)}")
+        tasks = tuple(data.get("tasks") or ())
+        steps = data.get("steps", DEFAULT_STEPS)
+        return cls(tasks, tuple(data.get("methods") or ()), tuple(data.get("seeds") or ()),
+                   dict(steps) if isinstance(steps, dict) else {t: int(steps) for t in tasks},
+                   int(data.get("episodes", 1000)), dict(data.get("settings") or {}))
+
+    def cells(self) -> list[Cell]:
+        """Task-major, then method, then seed: the order cells run and report in."""
+        return [Cell(t, m, s) for t in self.tasks for m in self.methods for s in self.seeds]
+
+    def as_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        for key in ("tasks", "methods", "seeds"):
+            data[key] = list(data[key])
+        return data
+
+    def save(self, root: Path) -> Path:
+        return atomic_write_text(root / "grid.yaml",
+                                 yaml.safe_dump(self.as_dict(), sort_keys=False))
+
+    @classmethod
+    def load(cls, root: Path) -> GridSpec:
+        return cls.from_yaml(root / "grid.yaml")
+
+
+def open_grid(root: Path, spec: GridSpec, *, resume: bool) -> GridSpec:
+    """The spec the grid in ``root`` runs: ``spec`` for a new directory; for one that already
+    holds a grid, the same settings continue it, other settings are refused unless ``resume``
+    (then they replace the saved ones; finished cells stay finished)."""
+    saved_file = root / "grid.yaml"
+    if saved_file.is_file():
+        saved = GridSpec.load(root)
+        if saved != spec and not resume:
+            raise GridError(
+                f"{root} holds a grid with other settings ({_difference(saved, spec)}); pass "
+                "--resume to continue it with these settings, or choose another --out")
+    elif root.exists() and any(root.iterdir()):
+        raise GridError(f"{root} is not empty and holds no grid.yaml; choose another --out")
+    root.mkdir(parents=True, exist_ok=True)
+    spec.save(root)
+    return spec
+
+
+def _difference(a: GridSpec, b: GridSpec) -> str:
+    da, db = a.as_dict(), b.as_dict()
+    return ", ".join(f"{k}: {da[k]} -> {db[k]}" for k in da if da[k] != db[k])
+
+
+def _steps(text: str, tasks: tuple[str, ...]) -> dict[str, int]:
+    try:
+        if "=" not in text:
+            return {t: int(text) for t in tasks}
+        pairs = dict(item.split("=", 1) for item in text.split(",") if item.strip())
+        return {t.strip(): int(n) for t, n in pairs.items()}
+    except ValueError:
+        raise GridError(f"steps {text!r}: give a number (every task) or task=N,... "
+                        "(e.g. drawer=500000,bowl=2000000)") from None

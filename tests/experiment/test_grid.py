@@ -1,0 +1,136 @@
+"""`leacl experiment`: grid settings, cell layout, running, resuming, failing cells, report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from leacl.cli import app
+from leacl.experiment.grid import GridError, GridSpec, open_grid
+from leacl.experiment.report import iqm, iqm_ci, mean_ci
+
+runner = CliRunner()
+
+TINY = {"envs": 1, "n_steps": 64, "batch_size": 32, "eval_episodes": 2, "chain_episodes": 2,
+        "eval_every": 10_000, "checkpoint_every": 128, "eval_workers": 1}
+"""Training settings that make a cell take seconds."""
+
+
+def tiny_grid(**overrides) -> GridSpec:
+    base = dict(tasks=("drawer",), methods=("human", "sparse"), seeds=(0,),
+                steps={"drawer": 256}, episodes=2, settings=TINY)
+    base.update(overrides)
+    return GridSpec(**base)
+
+
+def test_bad_names_list_the_valid_ones():
+    with pytest.raises(GridError, match="choose from drawer, bowl, ketchup, moka, mug"):
+        GridSpec.from_flags("drawers", "leacl", "0", "100", 10)
+    with pytest.raises(GridError, match="choose from leacl, human, no-acl, sparse, league"):
+        GridSpec.from_flags("drawer", "leacl,random", "0", "100", 10)
+    with pytest.raises(GridError, match="distinct seeds"):
+        GridSpec.from_flags("drawer", "leacl", "1,1", "100", 10)
+    with pytest.raises(GridError, match="task=N"):
+        GridSpec.from_flags("drawer", "leacl", "0", "many", 10)
+    spec = GridSpec.from_flags("drawer,bowl", "leacl", "0,1", "drawer=5,bowl=7", 10)
+    assert spec.steps == {"drawer": 5, "bowl": 7} and len(spec.cells()) == 4
+
+
+def test_a_directory_with_another_grid_is_refused_unless_resumed(tmp_path):
+    root = tmp_path / "grid"
+    open_grid(root, tiny_grid(), resume=False)
+    open_grid(root, tiny_grid(), resume=False)  # the same settings continue it
+    other = tiny_grid(seeds=(0, 1))
+    with pytest.raises(GridError, match=r"other settings \(seeds: \[0\] -> \[0, 1\]\).*--resume"):
+        open_grid(root, other, resume=False)
+    assert GridSpec.load(root) == tiny_grid()
+    open_grid(root, other, resume=True)
+    assert GridSpec.load(root) == other
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "notes.txt").write_text("mine")
+    with pytest.raises(GridError, match="not empty and holds no grid.yaml"):
+        open_grid(tmp_path / "busy", tiny_grid(), resume=False)
+
+
+def test_statistics():
+    assert mean_ci([0.5]) == (0.5, 0.5, 0.5)
+    mean, lo, hi = mean_ci([0.8, 0.9, 1.0])
+    assert mean == pytest.approx(0.9) and lo == pytest.approx(0.9 - 4.303 * 0.1 / np.sqrt(3))
+    assert hi == 1.0  # clipped
+    assert iqm(np.array([0.0, 0.5, 0.6, 1.0])) == pytest.approx(0.55)
+    point, lo, hi = iqm_ci({"a": [0.2, 0.4, 0.6], "b": [0.8, 0.9, 1.0]})
+    assert lo <= point <= hi and 0.0 <= lo and hi <= 1.0
+
+
+@pytest.mark.sim
+def test_a_grid_runs_resumes_without_training_reports_and_survives_a_failing_cell(tmp_path):
+    root = tmp_path / "grid"
+    args = ["experiment", "run", "--out", str(root), "--tasks", "drawer", "--methods",
+            "human,sparse", "--seeds", "0", "--steps", "256", "--episodes", "2",
+            *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
+    # A cell whose run directory is broken fails; the other cell still runs.
+    broken = root / "cells" / "drawer" / "sparse-s0" / "run"
+    broken.mkdir(parents=True)
+    (broken / "config.yaml").write_text("plan: [unclosed\n")
+    GridSpec.from_flags("drawer", "human,sparse", "0", "256", 2, TINY).save(root)
+    first = runner.invoke(app, args)
+    assert first.exit_code == 1, first.output
+    assert "done drawer/human-s0" in first.output and "failed drawer/sparse-s0" in first.output
+    status = json.loads((root / "cells" / "drawer" / "sparse-s0" / "cell.json").read_text())
+    assert status["status"] == "failed" and "sparse-s0/run/config.yaml" in status["error"]
+    done = root / "cells" / "drawer" / "human-s0" / "run"
+    result = json.loads((done / "eval_seed0_n2.json").read_text())
+    assert result["episodes"] == 2
+    report = (root / "report.md").read_text()
+    assert "| Human curriculum | " in report and "paper 99.8 ± 0.2" in report
+    assert "## Failed cells" in report and (root / "report.html").is_file()
+
+    # Fix the broken cell and run again: the finished cell is not trained again.
+    import shutil
+
+    shutil.rmtree(broken)
+    model = done / "final" / "model.zip"
+    stamp = model.stat().st_mtime_ns
+    second = runner.invoke(app, args)
+    assert second.exit_code == 0, second.output
+    assert "1 finished, 1 to run" in second.output
+    assert model.stat().st_mtime_ns == stamp
+    third = runner.invoke(app, args)
+    assert third.exit_code == 0 and "2 finished, 0 to run" in third.output
+    assert "(n=1)" in (root / "report.md").read_text()
+    rebuilt = runner.invoke(app, ["experiment", "report", str(root)])
+    assert rebuilt.exit_code == 0 and "report.md" in rebuilt.output
+
+
+@pytest.mark.sim
+def test_the_ray_executor_runs_the_same_cells(tmp_path):
+    ray = pytest.importorskip("ray")
+    from leacl.experiment.runner import run_grid
+
+    spec = tiny_grid(methods=("human",))
+    root = tmp_path / "grid"
+    open_grid(root, spec, resume=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        results = run_grid(spec, root, executor="ray")
+    finally:
+        ray.shutdown()
+    assert [(r.cell, r.status) for r in results] == [("drawer/human-s0", "done")], results
+    assert (root / "cells" / "drawer" / "human-s0" / "run" / "eval_seed0_n2.json").is_file()
+    assert run_grid(spec, root) == []  # finished: nothing to run
+
+
+def test_league_is_refused_with_what_to_do(tmp_path):
+    result = runner.invoke(app, ["experiment", "run", "--out", str(tmp_path / "g"),
+                                 "--methods", "league"])
+    assert result.exit_code == 1 and "league" in result.output
+    assert not (tmp_path / "g").exists()
+
+
+def test_report_of_a_directory_without_a_grid_says_so(tmp_path: Path):
+    result = runner.invoke(app, ["experiment", "report", str(tmp_path)])
+    assert result.exit_code == 2 and "no grid.yaml" in result.output
