@@ -124,11 +124,20 @@ def test_the_ray_executor_runs_the_same_cells(tmp_path):
     assert run_grid(spec, root) == []  # finished: nothing to run
 
 
-def test_league_is_refused_with_what_to_do(tmp_path):
-    result = runner.invoke(app, ["experiment", "run", "--out", str(tmp_path / "g"),
-                                 "--methods", "league"])
-    assert result.exit_code == 1 and "league" in result.output
-    assert not (tmp_path / "g").exists()
+def test_each_method_trains_on_the_plan_of_its_row(tmp_path):
+    from leacl.experiment.cell import plan_for
+    from leacl.experiment.grid import Cell
+    from leacl.plan import builtin_plan_for, recorded_plan_for
+    from leacl.sim.scene import BENCHMARK_SCENES
+
+    key = BENCHMARK_SCENES["bowl"]
+    expected = {"leacl": (recorded_plan_for(key), "leacl"),
+                "human": (builtin_plan_for(key), "leacl"),
+                "no-acl": (recorded_plan_for(key), "no-acl"),
+                "sparse": (recorded_plan_for(key), "sparse"),
+                "league": (recorded_plan_for(key), "league")}
+    for method, want in expected.items():
+        assert plan_for(Cell("bowl", method, 0), tmp_path) == want
 
 
 def test_report_of_a_directory_without_a_grid_says_so(tmp_path: Path):

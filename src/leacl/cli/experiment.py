@@ -52,9 +52,6 @@ def run(
         else:
             spec = GridSpec.from_flags(tasks, methods, seeds, steps, episodes,
                                        parse_settings(settings))
-        if "league" in spec.methods:
-            raise ValueError("method league (LEAGUE's dense shaping rewards) is not available "
-                             "yet; run the other methods (docs/experiments.md)")
         spec = open_grid(out, spec, resume=resume)
         todo = pending(spec, out)
         total = len(spec.cells())

@@ -37,9 +37,9 @@ def eval_file(cell: Cell, spec: GridSpec, root: Path) -> Path:
 
 def plan_for(cell: Cell, folder: Path) -> tuple[Path, str]:
     """The plan file a cell trains on and the trainer method: ``human`` the team's plan;
-    ``leacl``, ``no-acl`` and ``sparse`` the recorded LLM plan when one ships, else the offline
-    author's (written into the cell folder); no-acl trains its subtasks at their targets,
-    sparse only the target task."""
+    ``leacl``, ``no-acl``, ``league`` and ``sparse`` the recorded LLM plan when one ships, else
+    the offline author's (written into the cell folder); no-acl trains its subtasks at their
+    targets, league the same with dense shaping rewards, sparse only the target task."""
     from leacl.plan import builtin_plan_for, recorded_plan_for
     from leacl.sim.scene import BENCHMARK_SCENES
 
@@ -61,7 +61,7 @@ def plan_for(cell: Cell, folder: Path) -> tuple[Path, str]:
             assert entry is not None
             save_plan(offline_plan(entry.language, key), path)
         recorded = path
-    return recorded, cell.method if cell.method in ("no-acl", "sparse") else "leacl"
+    return recorded, cell.method if cell.method in ("no-acl", "sparse", "league") else "leacl"
 
 
 def run_cell(cell: Cell, spec: GridSpec, root: Path) -> CellResult:

@@ -20,12 +20,13 @@ import numpy as np
 from leacl.sim import register_envs, state
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
+from leacl.sim.shaping import GAMMA
 from leacl.spec.instance import Instance
 
 GoalFn = Callable[[Scene], bool]
 """Success test on the current scene state; the predicates engineer provides fast ones."""
 
-RESET_OPTIONS = frozenset({"sim_state", "instance", "goal_fn", "goal_encoding"})
+RESET_OPTIONS = frozenset({"sim_state", "instance", "goal_fn", "goal_encoding", "shaping"})
 
 
 def stock_goal(scene: Scene) -> bool:
@@ -94,6 +95,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
         )
         self._steps = 0
+        self._shaping: tuple[float, Any] | None = None  # (weight, potential) of this episode
+        self._potential_value = 0.0
 
     # ----------------------------------------------------------------------------- gym API
     def reset(
@@ -108,6 +111,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             :meth:`_apply_instance`.
             ``goal_fn``: success test for this episode (else the constructor's).
             ``goal_encoding``: values for the ``goal`` observation slot.
+            ``shaping``: weight w of LEAGUE's dense shaping for the instance's goal (0: off):
+            each step then pays ``success + w·(γ·φ(s') − φ(s))`` (:mod:`leacl.sim.shaping`).
         """
         super().reset(seed=seed)
         options = dict(options or {})
@@ -128,6 +133,13 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             self.scene.controller.gripper_command[:] = flat[size:]
         if options.get("instance") is not None:
             self._apply_instance(options["instance"])
+        self._shaping = None
+        weight = float(options.get("shaping") or 0.0)
+        if weight:
+            if options.get("instance") is None:
+                raise ValueError("reset option 'shaping' needs an 'instance' (its goal is shaped)")
+            self._shaping = (weight, self._applier().potential(options["instance"].goal))
+            self._potential_value = self._shaping[1](self.scene.data)
         if "goal_encoding" in options:
             self.set_goal_encoding(options["goal_encoding"])
         self._steps = 0
@@ -150,7 +162,13 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         success = bool(self.goal_fn(self.scene))
         truncated = self._steps >= self.horizon and not success
         info = {"is_success": success, "sim_unstable": False}
-        return obs, float(success), success, truncated, info
+        reward = float(success)
+        if self._shaping is not None:
+            weight, potential = self._shaping
+            value = potential(self.scene.data)
+            reward += weight * (GAMMA * value - self._potential_value)
+            self._potential_value = value
+        return obs, reward, success, truncated, info
 
     def render(self) -> np.ndarray | None:
         """An RGB frame of ``camera`` (only with ``render_mode="rgb_array"``; never per step)."""

@@ -15,6 +15,7 @@ import numpy as np
 from leacl.sim.predicates import CompiledFormula, compile_formula
 from leacl.sim.samplers import sampler_for
 from leacl.sim.scene import Scene
+from leacl.sim.shaping import Potential, compile_potential
 from leacl.spec.instance import Instance
 from leacl.spec.model import Formula
 
@@ -32,6 +33,7 @@ class InstanceApplier:
         self.problem = sampler.problem
         self._resolver = sampler.resolver
         self._goals: OrderedDict[Formula, CompiledFormula] = OrderedDict()
+        self._potentials: dict[Formula, Potential] = {}
 
     def compiled(self, goal: Formula) -> CompiledFormula:
         """The goal compiled against this scene (raises `SpecError` if it does not fit)."""
@@ -44,6 +46,17 @@ class InstanceApplier:
                 self._goals.popitem(last=False)
         else:
             self._goals.move_to_end(goal)
+        return found
+
+    def potential(self, goal: Formula) -> Potential:
+        """LEAGUE's shaping potential of ``goal`` on this scene (cached per formula)."""
+        found = self._potentials.get(goal)
+        if found is None:
+            self.compiled(goal)  # validates the goal against the scene first
+            found = compile_potential(goal, self.scene.model, self.problem, self._resolver)
+            if len(self._potentials) >= _CACHE_SIZE:
+                self._potentials.clear()
+            self._potentials[goal] = found
         return found
 
     def goal_fn(self, goal: Formula) -> GoalFn:

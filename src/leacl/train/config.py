@@ -10,8 +10,8 @@ import yaml
 
 from leacl.fileio import atomic_write_text, read_yaml
 
-Method = Literal["leacl", "sparse", "no-acl"]
-METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl")
+Method = Literal["leacl", "sparse", "no-acl", "league"]
+METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl", "league")
 
 
 @dataclass
@@ -25,7 +25,8 @@ class TrainConfig:
     """Run directory."""
     method: Method = "leacl"
     """leacl: plan subtasks with a teacher; no-acl: plan subtasks at target parameters;
-    sparse: the target goal alone."""
+    sparse: the target goal alone; league: the plan's subtasks at target parameters with
+    LEAGUE's dense shaping rewards (`shaping_weight`)."""
     teacher: str = "ladder-adr"
     teacher_hp: dict[str, Any] = field(default_factory=dict)
     steps: int = 500_000
@@ -52,6 +53,8 @@ class TrainConfig:
     """Processes that run held-out episodes in parallel (None: one per CPU core)."""
     eval_every: int = 10_000
     """Env steps between completion checks of teachers that cannot say they are at the target."""
+    shaping_weight: float = 1.0
+    """league only: weight w of the shaping term, reward = success + w·(γ·φ(s') − φ(s))."""
     replay_fraction: float = 0.1
     """Share of resets that replay an earlier subtask at its target, against forgetting."""
     start_buffer: int = 2_000

@@ -49,8 +49,10 @@ class Curriculum:
     """Produces the next episode for the current stage and consumes finished ones."""
 
     def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
-                 seed: int, replay_fraction: float, start_buffer: int):
+                 seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0):
         self.stages = stages
+        self.shaping = shaping
+        """LEAGUE's dense shaping weight for every training episode (0: sparse reward)."""
         self.encoder = GoalEncoder(stages)
         self.replay_fraction = replay_fraction
         self.rng = np.random.default_rng(seed)
@@ -97,7 +99,7 @@ class Curriculum:
             sim_state = pool[int(self.rng.integers(len(pool)))]
         at_target = values == stage.subtask.target_params
         return EpisodeSpec(instance, self.encoder.encode(k, values), stage.horizon, k, task_id,
-                           sim_state, values, at_target)
+                           sim_state, values, at_target, self.shaping)
 
     def report(self, info: dict[str, Any], ret: float) -> None:
         """Feed a finished episode's result to the stage's teacher and buffers."""

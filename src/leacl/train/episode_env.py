@@ -36,6 +36,7 @@ class EpisodeSpec:
     sim_state: np.ndarray | None = None
     params: dict[str, float] = field(default_factory=dict)
     at_target: bool = False  # the stage's real target parameters (not an easier rung)
+    shaping: float = 0.0  # LEAGUE's dense shaping weight (0: sparse success reward only)
 
 
 class EpisodeEnv(gym.Wrapper):
@@ -60,6 +61,8 @@ class EpisodeEnv(gym.Wrapper):
         merged: dict[str, Any] = {"instance": spec.instance, "goal_encoding": spec.goal_encoding}
         if spec.sim_state is not None:
             merged["sim_state"] = spec.sim_state
+        if spec.shaping:
+            merged["shaping"] = spec.shaping
         merged.update(options or {})
         self._steps = 0
         for retry in range(_RETRIES + 1):

@@ -32,8 +32,9 @@ class Stage:
 
 
 def stages_for(plan: Plan, method: str) -> list[Stage]:
-    """leacl: the plan's subtasks with teachers; no-acl: the same at target parameters;
-    sparse: one stage whose goal is the target's LIBERO goal over the plan's whole horizon."""
+    """leacl: the plan's subtasks with teachers; no-acl and league: the same at target
+    parameters (league's dense rewards come from the curriculum's episodes); sparse: one stage
+    whose goal is the target's LIBERO goal over the plan's whole horizon."""
     if method == "sparse":
         assert plan.problem.goal is not None
         spec = SubtaskSpec(name="target", text=plan.problem.language,

@@ -1,0 +1,193 @@
+"""Dense shaping for the LEAGUE baseline: a potential in [0, 1] per goal formula that grows as
+the state approaches the goal (docs/training.md, "LEAGUE's dense rewards").
+
+The terms follow robosuite 1.4's staged rewards (``Lift``/``PickPlace``: reaching
+``1 - tanh(10 d)``, a grasp bonus, lifting, hovering over the target; ``Door``: joint progress)
+and LEAGUE's per-skill shaping:
+
+| atom | potential |
+|---|---|
+| Reach(x, d) | close(max(‖eef − x‖ − d, 0)) |
+| Grasp(x) | ½ close(‖eef − x‖) + ½ grasped |
+| Lift(x, ref, h) | ¼ close(‖eef − x‖) + ¼ grasped + ½ grasped · clip(height / (h + 2 cm)) |
+| Align(x, goal, d) | ¼ close(‖eef − x‖) + ¼ grasped + ½ grasped · close(max(xy − d, 0)) |
+| Proximity(x, goal, d) | as Align with the 3-D distance |
+| On(x, y), In(x, r), PlaceIn(x, r) | close(‖x − y‖) |
+| Open/TurnOn(x) | joint progress from the rest edge to the active edge |
+| Close/TurnOff(x) | 1 − that progress |
+| any other atom | 1 when it holds, else 0 |
+| And / Or / Not | mean / max / 0 |
+
+with ``close(d) = 1 − tanh(10 d)``, distances between the eef site and a place's centre or
+between two places' centres, in metres. The trainer rewards
+``success + w · (γ·φ(s') − φ(s))`` (potential-based shaping, which leaves the optimal policy
+unchanged; γ = PPO's discount), so success still ends the episode and is still what pays most.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from leacl.sim.geometry import any_contact, contact_pairs, pair_codes
+from leacl.sim.names import NameResolver, Place
+from leacl.sim.predicates import compile_formula
+from leacl.spec.model import And, Atom, Formula, Name, Not, Number, Or, Problem
+from leacl.spec.validate import bind_arguments
+from leacl.spec.vocabulary import ArgKind, lookup
+
+Potential = Callable[[mujoco.MjData], float]
+GAMMA = 0.99
+"""The discount of the shaping difference: SB3 PPO's default gamma, which the trainer uses."""
+_LIFT_MARGIN = 0.02
+
+
+def close(distance: float) -> float:
+    """robosuite's reaching reward: 1 at distance 0, ~0.24 at 10 cm, ~0 beyond 30 cm."""
+    return 1.0 - float(np.tanh(10.0 * distance))
+
+
+def compile_potential(formula: Formula, model: mujoco.MjModel, problem: Problem,
+                      resolver: NameResolver) -> Potential:
+    """The potential of ``formula`` (validated, no unbound slots) on one scene."""
+    if isinstance(formula, And):
+        parts = [compile_potential(c, model, problem, resolver) for c in formula.children]
+        return lambda data: sum(p(data) for p in parts) / len(parts)
+    if isinstance(formula, Or):
+        parts = [compile_potential(c, model, problem, resolver) for c in formula.children]
+        return lambda data: max(p(data) for p in parts)
+    if isinstance(formula, Not):
+        return lambda data: 0.0
+    assert isinstance(formula, Atom)
+    names, numbers = _bind(formula)
+    builder = _TERMS.get(formula.predicate)
+    if builder is None:
+        holds = compile_formula(formula, model, problem, resolver=resolver)
+        return lambda data: float(holds(data))
+    return builder(resolver, names, numbers)
+
+
+def _bind(atom: Atom) -> tuple[dict[str, Name], dict[str, float]]:
+    predicate = lookup(atom.predicate)
+    assert predicate is not None
+    binding = bind_arguments(predicate, atom.args)
+    assert binding is not None
+    names: dict[str, Name] = {}
+    numbers: dict[str, float] = {}
+    for param, arg in binding:
+        if param.kind is ArgKind.NUMBER and isinstance(arg, Number):
+            numbers[param.name] = arg.value
+        elif param.kind is not ArgKind.EFFECTOR and isinstance(arg, Name):
+            names[param.name] = arg
+    for param in predicate.number_params:
+        if param.name not in numbers and param.number is not None:
+            numbers[param.name] = param.number.default
+    return names, numbers
+
+
+Term = Callable[[NameResolver, dict[str, Name], dict[str, float]], Potential]
+
+
+def _grasped(resolver: NameResolver, place: Place) -> Callable[[mujoco.MjData], float]:
+    _, _, left, right = resolver.gripper()
+    left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
+
+    def grasped(data: mujoco.MjData) -> float:
+        pairs = contact_pairs(data)
+        return float(any_contact(pairs, left_codes) and any_contact(pairs, right_codes))
+    return grasped
+
+
+def _hand_to(resolver: NameResolver, place: Place) -> Callable[[mujoco.MjData], float]:
+    eef, box = resolver.eef_site, place.box
+    return lambda data: float(np.linalg.norm(data.site_xpos[eef] - box.position(data)))
+
+
+def _reach(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float]) -> Potential:
+    hand = _hand_to(resolver, resolver.place(names["x"]))
+    d = numbers["d"]
+    return lambda data: close(max(hand(data) - d, 0.0))
+
+
+def _grasp(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float]) -> Potential:
+    place = resolver.place(names["x"])
+    hand, grasped = _hand_to(resolver, place), _grasped(resolver, place)
+    return lambda data: 0.5 * close(hand(data)) + 0.5 * grasped(data)
+
+
+def _held(resolver: NameResolver, place: Place,
+          progress: Callable[[mujoco.MjData], float]) -> Potential:
+    """¼ reach + ¼ grasp + ½ grasp · progress: carrying counts only with the object held."""
+    hand, grasped = _hand_to(resolver, place), _grasped(resolver, place)
+
+    def potential(data: mujoco.MjData) -> float:
+        g = grasped(data)
+        return 0.25 * close(hand(data)) + 0.25 * g + 0.5 * g * progress(data)
+    return potential
+
+
+def _lift(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float]) -> Potential:
+    place = resolver.place(names["x"])
+    box = place.box
+    reference = resolver.place(names["reference"]).box if "reference" in names else None
+    table = resolver.table_top_z
+    goal = max(numbers["h"], 0.0) + _LIFT_MARGIN
+
+    def progress(data: mujoco.MjData) -> float:
+        top = float(reference.aabb(data)[1][2]) if reference is not None else table
+        return float(np.clip((box.aabb(data)[0][2] - top) / goal, 0.0, 1.0))
+    return _held(resolver, place, progress)
+
+
+def _toward(dims: slice) -> Term:
+    def build(resolver: NameResolver, names: dict[str, Name],
+              numbers: dict[str, float]) -> Potential:
+        place = resolver.place(names["x"])
+        box, goal = place.box, resolver.place(names["goal"]).box
+        d = numbers["d"]
+
+        def progress(data: mujoco.MjData) -> float:
+            gap = float(np.linalg.norm((box.position(data) - goal.position(data))[dims]))
+            return close(max(gap - d, 0.0))
+        return _held(resolver, place, progress)
+    return build
+
+
+def _placed(target: str) -> Term:
+    def build(resolver: NameResolver, names: dict[str, Name],
+              numbers: dict[str, float]) -> Potential:
+        box, dest = resolver.place(names["x"]).box, resolver.place(names[target]).box
+        return lambda data: close(float(np.linalg.norm(box.position(data)
+                                                       - dest.position(data))))
+    return build
+
+
+def _joint(active: bool) -> Term:
+    def build(resolver: NameResolver, names: dict[str, Name],
+              numbers: dict[str, float]) -> Potential:
+        rule = resolver.joints(names["x"])
+        adr, rest, span = rule.qpos_adr, rule.rest_inner, rule.active_inner - rule.rest_inner
+
+        def potential(data: mujoco.MjData) -> float:
+            opened = np.clip((data.qpos[adr] - rest) / span, 0.0, 1.0)
+            return float(opened.max()) if active else float(1.0 - opened.max())
+        return potential
+    return build
+
+
+_TERMS: dict[str, Term] = {
+    "Reach": _reach,
+    "Grasp": _grasp,
+    "Lift": _lift,
+    "Align": _toward(slice(0, 2)),
+    "Proximity": _toward(slice(0, 3)),
+    "On": _placed("support"),
+    "In": _placed("region"),
+    "PlaceIn": _placed("region"),
+    "Open": _joint(active=True),
+    "TurnOn": _joint(active=True),
+    "Close": _joint(active=False),
+    "TurnOff": _joint(active=False),
+}

@@ -1,0 +1,103 @@
+"""LEAGUE's dense shaping: potentials grow as the state approaches the subtask goal; shaped
+episodes still end on success, which still pays most."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from leacl.sim.env import LiberoEnv
+from leacl.sim.samplers import realize, sampler_for
+from leacl.sim.samplers.ik import ArmIK
+from leacl.sim.shaping import GAMMA, compile_potential
+from leacl.spec.instance import Instance
+from leacl.spec.reader import parse_formula
+
+pytestmark = pytest.mark.sim
+
+
+def formula(text: str):
+    parsed, diagnostics = parse_formula(text)
+    assert parsed is not None, diagnostics
+    return parsed
+
+
+def potential(env: LiberoEnv, text: str):
+    sampler = sampler_for(env.scene)
+    return compile_potential(formula(text), env.scene.model, sampler.problem, sampler.resolver)
+
+
+@pytest.fixture(scope="module")
+def bowl():
+    env = LiberoEnv("bowl")
+    yield env
+    env.close()
+
+
+def test_reach_potential_grows_as_the_hand_approaches(bowl):
+    bowl.reset(seed=0)
+    phi = potential(bowl, "(Reach robot0_gripper white_bowl_1 0.0)")
+    scene = bowl.scene
+    ik = ArmIK(scene)
+    target = scene.data.xpos[scene.index.objects["white_bowl_1"].body_id].copy()
+    start = scene.data.site_xpos[ik.site].copy()
+    rot = scene.data.site_xmat[ik.site].reshape(3, 3).copy()
+    values = []
+    for t in (0.0, 0.3, 0.6, 0.9):
+        assert ik.solve(start + t * (target + [0, 0, 0.08] - start), rot)
+        mujoco.mj_forward(scene.model, scene.data)
+        values.append(phi(scene.data))
+    assert values == sorted(values) and values[-1] - values[0] > 0.3
+
+
+def test_held_object_potentials_reward_holding_then_progress(bowl):
+    rng = np.random.default_rng(0)
+    bowl.reset(seed=0)
+    lift = potential(bowl, "(Lift white_bowl_1 microwave_1 0.05)")
+    align = potential(bowl, "(Align white_bowl_1 plate_1 0.02)")
+    on_roof = (lift(bowl.scene.data), align(bowl.scene.data))
+    realize(bowl.scene, [formula("(Grasp white_bowl_1)")], rng)
+    held = (lift(bowl.scene.data), align(bowl.scene.data))
+    realize(bowl.scene, [formula("(Align white_bowl_1 plate_1 0.02)")], rng)
+    over_plate = align(bowl.scene.data)
+    assert held[0] > on_roof[0] and held[1] > on_roof[1]
+    assert over_plate > held[1] + 0.2
+
+
+def test_joint_potentials_follow_the_joint(tmp_path):
+    env = LiberoEnv("drawer")
+    try:
+        env.reset(seed=0)
+        opened = potential(env, "(Open wooden_cabinet_1_bottom_region)")
+        closed = potential(env, "(Close wooden_cabinet_1_bottom_region)")
+        values = []
+        for f in (0.2, 0.5, 0.9):
+            env.reset(seed=0, options={"instance": Instance(
+                goal=formula("(Reach robot0_gripper wooden_cabinet_1 1.0)"),
+                init=(formula(f"(Open wooden_cabinet_1_bottom_region {f})"),))})
+            values.append((opened(env.scene.data), closed(env.scene.data)))
+        assert [v[0] for v in values] == sorted(v[0] for v in values)
+        assert all(abs(o + c - 1.0) < 1e-9 for o, c in values)
+    finally:
+        env.close()
+
+
+def test_a_shaped_step_pays_the_potential_difference_and_success_still_ends_it(bowl):
+    goal = formula("(Reach robot0_gripper white_bowl_1 0.0)")
+    phi = potential(bowl, "(Reach robot0_gripper white_bowl_1 0.0)")
+    bowl.reset(seed=1, options={"instance": Instance(goal=goal), "shaping": 0.5})
+    before = phi(bowl.scene.data)
+    _, reward, terminated, _, info = bowl.step(np.array([0.0, 0.0, -1.0, 0, 0, 0, 0]))
+    after = phi(bowl.scene.data)
+    assert not info["is_success"] and not terminated
+    assert reward == pytest.approx(0.5 * (GAMMA * after - before)) and reward != 0.0
+    easy = formula("(Reach robot0_gripper white_bowl_1 1.0)")
+    bowl.reset(seed=1, options={"instance": Instance(goal=easy), "shaping": 0.5})
+    _, reward, terminated, _, info = bowl.step(np.zeros(7))
+    assert info["is_success"] and terminated and reward > 1.0 - 0.5
+    bowl.reset(seed=1, options={"instance": Instance(goal=goal)})  # shaping off again
+    _, reward, _, _, _ = bowl.step(np.array([0.0, 0.0, -1.0, 0, 0, 0, 0]))
+    assert reward == 0.0
+    with pytest.raises(ValueError, match="needs an 'instance'"):
+        bowl.reset(seed=1, options={"shaping": 0.5})
