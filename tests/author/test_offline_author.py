@@ -118,8 +118,25 @@ def test_a_failing_check_tries_the_fallbacks_then_reports_every_finding():
     with pytest.raises(OfflineAuthorError, match="1 simulator finding") as err:
         author_offline("put the white bowl on the plate", key, check=refuse_grasps)
     assert err.value.findings == ["grasp_white_bowl: blocked"]
-    tried = [init[0] for name, init in seen if name == "grasp_white_bowl"]
-    assert tried == [f"(Reach robot0_gripper white_bowl_1 {d})" for d in ("0.05", "0.08", "0.12")]
+    tried = [list(init) for name, init in seen if name == "grasp_white_bowl"]
+    assert tried == [[f"(Reach robot0_gripper white_bowl_1 {d})"] for d in ("0.05", "0.08",
+                                                                           "0.12")] + [[]]
+
+
+def test_the_last_resort_starts_where_the_previous_subtask_ends():
+    """When no constructed start builds, the subtask keeps its goal curriculum and drops its
+    start literal and init slots (it starts from the previous subtask's end states)."""
+    key = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
+
+    def refuse_constructed_places(sub):
+        blocked = sub.name == "place_white_bowl" and sub.spec.init
+        return [f"{sub.name}: blocked"] if blocked else []
+
+    plan = author_offline("put the white bowl on the plate", key,
+                          check=refuse_constructed_places)
+    place = plan.subtasks[-1]
+    assert place.name == "place_white_bowl" and place.spec.init == []
+    assert place.spec.params == [] and place.spec.start == "previous"
 
 
 @pytest.mark.sim

@@ -72,6 +72,23 @@ class _Subtask:
     fallbacks: list[_Subtask] = field(default_factory=list)
     """Easier-to-build versions (a wider start tolerance), tried in order when the simulator
     check finds this one's start unbuildable."""
+    kept: tuple[str, ...] = ()
+    """The init literals that keep what earlier subtasks achieved (the rest is the start)."""
+
+    def without_start(self) -> _Subtask | None:
+        """This subtask with no constructed start (it begins where the previous one ends; its
+        init-state slots dropped), or None when it has none: the last resort of the check."""
+        if tuple(self.init) == self.kept:
+            return None
+        params = [p for p in self.params if p["sets"] != "init"]
+        names = {p["name"] for p in params}
+        ladder: list[dict[str, float]] = []
+        for rung in self.ladder:
+            kept = {k: v for k, v in rung.items() if k in names}
+            if kept and (not ladder or ladder[-1] != kept):
+                ladder.append(kept)
+        return _Subtask(self.name, self.text, self.goal, list(self.kept), self.horizon, params,
+                        ladder, kept=self.kept)
 
     def slot(self, name: str, predicate: str, argument: str, sets: str, easy: str,
              values: Sequence[float]) -> None:
@@ -128,7 +145,8 @@ def author_offline(goal: str, scene_bddl: str | Path, *,
     findings: list[str] = []
     for i, draft in enumerate(list(subtasks)):
         found = check(plan.subtasks[i])
-        for fallback in draft.fallbacks:
+        last_resort = draft.without_start()
+        for fallback in [*draft.fallbacks, *([last_resort] if last_resort else [])]:
             if not found:
                 break
             fallback.name = draft.name
@@ -198,6 +216,9 @@ class _Decomposer:
             subtasks = self._place(atom.predicate, args[0], args[1], followed)
         else:
             subtasks = self._articulate(atom.predicate, args[0])
+        for sub in subtasks:
+            for version in (sub, *sub.fallbacks):
+                version.kept = tuple(self.achieved)
         self.achieved.append(format_formula(atom))
         return subtasks
 
