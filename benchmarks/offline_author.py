@@ -25,12 +25,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--suites", default="libero_90,libero_10")
     parser.add_argument("--sim", action="store_true", help="run the simulator check as well")
+    parser.add_argument("--every", type=int, default=1,
+                        help="only every k-th task of the suites, in catalogue order (a sample)")
     args = parser.parse_args()
     suites = args.suites.split(",")
-    entries = [e for e in catalogue().entries if e.suite in suites]
+    entries = [e for e in catalogue().entries if e.suite in suites][::args.every]
     print(f"# Offline author coverage: {', '.join(suites)}\n")
     print(f"Command: `PYTHONPATH=src python3 benchmarks/offline_author.py --suites {args.suites}"
-          f"{' --sim' if args.sim else ''}`\n")
+          f"{' --sim' if args.sim else ''}{f' --every {args.every}' if args.every > 1 else ''}`"
+          "\n")
     print(f"Machine: {platform.machine()}, Python {platform.python_version()}.\n")
     loads: Counter[str] = Counter()
     checked: Counter[str] = Counter()
@@ -66,6 +69,8 @@ def main() -> None:
     print(rule)
     for suite in suites:
         n = totals[suite]
+        if not n:
+            continue
         row = (f"| {suite} | {n} | {loads[suite]} | "
                f"{subtasks[suite] / max(loads[suite], 1):.1f} |")
         if args.sim:
