@@ -47,6 +47,8 @@ def main() -> None:
                         help="where the runs go (default: runs/bench_<task>)")
     parser.add_argument("--plan", default=None, help="plan file (default: the built-in plan)")
     parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
+    parser.add_argument("--force", action="store_true",
+                        help="replace existing runs in --runs and existing result files")
     parser.add_argument("--evaluate-only", action="store_true",
                         help="do not train: evaluate the finished runs already in --runs (e.g. "
                              "after `leacl train --resume`) and write the results")
@@ -54,6 +56,14 @@ def main() -> None:
     args.key = BENCHMARK_SCENES[args.task]
     args.plan = args.plan or args.key
     args.runs = args.runs or Path(f"runs/bench_{args.task}")
+    stem = f"{args.task}_proof" + (f"_{args.tag}" if args.tag else "")
+    taken = [p for p in (RESULTS / f"{stem}.md", RESULTS / f"{stem}.json") if p.exists()]
+    if not args.evaluate_only:
+        taken += [args.runs / f"{m}-s{args.seed}" for m in args.methods.split(",")
+                  if (args.runs / f"{m}-s{args.seed}").exists()]
+    if taken and not args.force:
+        sys.exit(f"error: {taken[0]} already exists; pass --tag NAME (results) or --runs DIR, "
+                 "or --force to replace it")
     rows = []
     for method in args.methods.split(","):
         run_dir = args.runs / f"{method}-s{args.seed}"
@@ -64,7 +74,7 @@ def main() -> None:
             wall = sum(h["wall_s"] for h, nxt in zip(history, [*history[1:], None], strict=True)
                        if nxt is None or nxt["wall_s"] < h["wall_s"])  # summed over resumes
         else:
-            if run_dir.exists():
+            if run_dir.exists():  # only with --force (checked above)
                 shutil.rmtree(run_dir)
             config = TrainConfig(plan=args.plan, out=str(run_dir), method=method,
                                  steps=args.steps, seed=args.seed, envs=args.envs)
