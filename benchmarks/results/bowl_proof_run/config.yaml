@@ -1,9 +1,9 @@
 plan: libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl
-out: runs/bench_bowl/leacl-s0
+out: /work/main/runs/bench_bowl_v2/leacl-s0
 method: leacl
 teacher: ladder-adr
 teacher_hp: {}
-steps: 1253376
+steps: 1700000
 seed: 0
 envs: 8
 envs_per_worker: null

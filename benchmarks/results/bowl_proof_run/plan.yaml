@@ -74,8 +74,8 @@ subtasks:
   - h: 0.02
   - h: 0.05
 - name: carry_bowl
-  text: carry the bowl over the plate
-  goal: (Align white_bowl_1 plate_1 ?d)
+  text: carry the bowl low over the plate
+  goal: (And (Align white_bowl_1 plate_1 ?d) (Proximity white_bowl_1 plate_1 ?z))
   init:
   - (Align white_bowl_1 plate_1 ?r)
   start: previous
@@ -87,6 +87,13 @@ subtasks:
     easy: high
     sets: goal
     doc: xy tolerance around the plate (m; over the plate always counts)
+  - name: z
+    low: 0.1
+    high: 0.3
+    easy: high
+    sets: goal
+    doc: the bowl ends within this distance of the plate (m), so it is carried low, not lifted out of
+      the arm's comfortable reach
   - name: r
     low: 0.3
     high: 1.0
@@ -95,12 +102,16 @@ subtasks:
     doc: start with the bowl in hand within this xy distance of the plate (m)
   ladder:
   - d: 0.1
+    z: 0.3
     r: 0.3
   - d: 0.05
+    z: 0.2
     r: 0.35
   - d: 0.03
+    z: 0.15
     r: 0.45
   - d: 0.03
+    z: 0.15
     r: 1.0
 - name: place_bowl
   text: put the bowl down on the plate
@@ -111,14 +122,13 @@ subtasks:
   horizon: 80
   params:
   - name: r
-    low: 0.04
-    high: 1.0
+    low: 0.05
+    high: 0.3
     easy: low
     sets: init
-    doc: start with the bowl in hand within this distance of the plate (m)
+    doc: start with the bowl in hand within this distance of the plate (m; carry_bowl ends within 0.15)
   ladder:
-  - r: 0.04
+  - r: 0.05
   - r: 0.08
+  - r: 0.11
   - r: 0.15
-  - r: 0.3
-  - r: 1.0
