@@ -136,8 +136,11 @@ def author_offline(goal: str, scene_bddl: str | Path, *,
     names = SceneNames.of(problem)
     decomposer = _Decomposer(problem, names)
     subtasks: list[_Subtask] = []
-    for i, atom in enumerate(literals):
-        subtasks += decomposer.decompose(atom, followed=i + 1 < len(literals))
+    already = {format_formula(lit) for lit in problem.init}
+    todo = [a for a in literals if format_formula(a) not in already]
+    decomposer.achieved += [format_formula(a) for a in literals if format_formula(a) in already]
+    for i, atom in enumerate(todo):  # a literal the scene starts with is kept, not taught
+        subtasks += decomposer.decompose(atom, followed=i + 1 < len(todo))
     _unique_names(subtasks)
     plan = _plan(goal, bddl_ref, subtasks)
     if check is None:
