@@ -143,7 +143,9 @@ def _compile_node(node: Formula, resolver: NameResolver, atoms: list[tuple[str, 
     return disjunction
 
 
-def _compile_atom(atom: Atom, resolver: NameResolver) -> Test:
+def bind_atom(atom: Atom) -> tuple[dict[str, Name], dict[str, float], bool]:
+    """A validated atom's names and numbers by parameter (numbers' defaults filled in), and
+    whether a number was written."""
     pred = lookup(atom.predicate)
     assert pred is not None  # validated
     binding = bind_arguments(pred, atom.args)
@@ -162,8 +164,14 @@ def _compile_atom(atom: Atom, resolver: NameResolver) -> Test:
         if param.name not in numbers:
             assert param.number is not None
             numbers[param.name] = param.number.default
-    builder = _BUILDERS[pred.name]
-    return builder(resolver, names, numbers, explicit)
+    return names, numbers, explicit
+
+
+def _compile_atom(atom: Atom, resolver: NameResolver) -> Test:
+    names, numbers, explicit = bind_atom(atom)
+    pred = lookup(atom.predicate)
+    assert pred is not None  # validated
+    return _BUILDERS[pred.name](resolver, names, numbers, explicit)
 
 
 # --- predicate builders ---------------------------------------------------------------------
@@ -272,7 +280,7 @@ def _articulation(active: bool) -> Builder:
     return build
 
 
-def _grasped(resolver: NameResolver, place: Place) -> Test:
+def grasped_test(resolver: NameResolver, place: Place) -> Test:
     """robosuite `_check_grasp`: each finger pad touches one of the place's geoms."""
     _, _, left, right = resolver.gripper()
     left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
@@ -309,7 +317,7 @@ def _reach(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, fl
 def _grasp(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float],
            explicit: bool) -> Test:
     place = resolver.place(names["x"])
-    at_place, grasped = _eef_inside(resolver, place), _grasped(resolver, place)
+    at_place, grasped = _eef_inside(resolver, place), grasped_test(resolver, place)
     a = numbers["a"]
     if a > 0.99:
         return lambda data: at_place(data) and grasped(data)
@@ -324,7 +332,7 @@ def _grasp(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, fl
 def _lift(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float],
           explicit: bool) -> Test:
     place = resolver.place(names["x"])
-    grasped = _grasped(resolver, place)
+    grasped = grasped_test(resolver, place)
     _, gripper_all, _, _ = resolver.gripper()
     touching_else = codes_except(place.geoms, gripper_all)
     box, h = place.box, numbers["h"]
@@ -349,7 +357,7 @@ def _lift(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, flo
 def _align(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float],
            explicit: bool) -> Test:
     place = resolver.place(names["x"])
-    grasped, box = _grasped(resolver, place), place.box
+    grasped, box = grasped_test(resolver, place), place.box
     goal = resolver.place(names["goal"]).box
     tolerance = max(numbers["d"], MIN_TOLERANCE)
 
@@ -366,7 +374,7 @@ def _align(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, fl
 def _proximity(resolver: NameResolver, names: dict[str, Name], numbers: dict[str, float],
                explicit: bool) -> Test:
     place = resolver.place(names["x"])
-    grasped, box = _grasped(resolver, place), place.box
+    grasped, box = grasped_test(resolver, place), place.box
     goal_place = resolver.place(names["goal"])
     goal = goal_place.box
     tolerance = max(numbers["d"], MIN_TOLERANCE)

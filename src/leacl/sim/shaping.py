@@ -31,12 +31,10 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from leacl.sim.geometry import any_contact, contact_pairs, pair_codes
 from leacl.sim.names import NameResolver, Place
-from leacl.sim.predicates import compile_formula
-from leacl.spec.model import And, Atom, Formula, Name, Not, Number, Or, Problem
-from leacl.spec.validate import bind_arguments
-from leacl.spec.vocabulary import ArgKind, lookup
+from leacl.sim.predicates import bind_atom, compile_formula, grasped_test
+from leacl.spec.model import And, Atom, Formula, Name, Not, Or, Problem
+from leacl.spec.vocabulary import lookup
 
 Potential = Callable[[mujoco.MjData], float]
 GAMMA = 0.99
@@ -61,43 +59,22 @@ def compile_potential(formula: Formula, model: mujoco.MjModel, problem: Problem,
     if isinstance(formula, Not):
         return lambda data: 0.0
     assert isinstance(formula, Atom)
-    names, numbers = _bind(formula)
-    builder = _TERMS.get(formula.predicate)
+    names, numbers, _ = bind_atom(formula)
+    predicate = lookup(formula.predicate)
+    builder = _TERMS.get(predicate.name) if predicate is not None else None
     if builder is None:
         holds = compile_formula(formula, model, problem, resolver=resolver)
         return lambda data: float(holds(data))
     return builder(resolver, names, numbers)
 
 
-def _bind(atom: Atom) -> tuple[dict[str, Name], dict[str, float]]:
-    predicate = lookup(atom.predicate)
-    assert predicate is not None
-    binding = bind_arguments(predicate, atom.args)
-    assert binding is not None
-    names: dict[str, Name] = {}
-    numbers: dict[str, float] = {}
-    for param, arg in binding:
-        if param.kind is ArgKind.NUMBER and isinstance(arg, Number):
-            numbers[param.name] = arg.value
-        elif param.kind is not ArgKind.EFFECTOR and isinstance(arg, Name):
-            names[param.name] = arg
-    for param in predicate.number_params:
-        if param.name not in numbers and param.number is not None:
-            numbers[param.name] = param.number.default
-    return names, numbers
-
-
 Term = Callable[[NameResolver, dict[str, Name], dict[str, float]], Potential]
 
 
 def _grasped(resolver: NameResolver, place: Place) -> Callable[[mujoco.MjData], float]:
-    _, _, left, right = resolver.gripper()
-    left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
-
-    def grasped(data: mujoco.MjData) -> float:
-        pairs = contact_pairs(data)
-        return float(any_contact(pairs, left_codes) and any_contact(pairs, right_codes))
-    return grasped
+    """robosuite's grasp test (both finger pads touch the place) as 0 or 1."""
+    test = grasped_test(resolver, place)
+    return lambda data: float(test(data))
 
 
 def _hand_to(resolver: NameResolver, place: Place) -> Callable[[mujoco.MjData], float]:
