@@ -140,6 +140,13 @@ def test_each_method_trains_on_the_plan_of_its_row(tmp_path):
         assert plan_for(Cell("bowl", method, 0), tmp_path) == want
 
 
+def test_an_unknown_executor_is_refused_before_anything_is_written(tmp_path: Path):
+    result = runner.invoke(app, ["experiment", "run", "--out", str(tmp_path / "g"),
+                                 "--executor", "slurm"])
+    assert result.exit_code == 1 and "--executor must be one of local, ray" in result.output
+    assert not (tmp_path / "g").exists()
+
+
 def test_report_of_a_directory_without_a_grid_says_so(tmp_path: Path):
     result = runner.invoke(app, ["experiment", "report", str(tmp_path)])
     assert result.exit_code == 2 and "no grid.yaml" in result.output

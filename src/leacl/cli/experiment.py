@@ -43,7 +43,7 @@ def run(
     report."""
     from leacl.experiment.grid import GridSpec, open_grid
     from leacl.experiment.report import write_report
-    from leacl.experiment.runner import eta_s, pending, run_grid
+    from leacl.experiment.runner import EXECUTORS, eta_s, pending, run_grid
     from leacl.train.config import parse_settings
 
     with user_errors():
@@ -52,6 +52,9 @@ def run(
         else:
             spec = GridSpec.from_flags(tasks, methods, seeds, steps, episodes,
                                        parse_settings(settings))
+        if executor not in EXECUTORS:  # before anything is written into --out
+            raise ValueError(f"--executor must be one of {', '.join(EXECUTORS)}, got "
+                             f"{executor!r}")
         spec = open_grid(out, spec, resume=resume)
         todo = pending(spec, out)
         total = len(spec.cells())
