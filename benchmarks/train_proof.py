@@ -28,7 +28,7 @@ from pathlib import Path
 
 from leacl.plan import load_plan, resolve_plan
 from leacl.sim.scene import BENCHMARK_SCENES
-from leacl.train.config import TrainConfig
+from leacl.train.config import TrainConfig, parse_settings
 from leacl.train.evaluate import evaluate_run
 from leacl.train.trainer import train
 
@@ -49,10 +49,17 @@ def main() -> None:
     parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
     parser.add_argument("--force", action="store_true",
                         help="replace existing runs in --runs and existing result files")
+    parser.add_argument("--set", dest="settings", action="append", default=[],
+                        metavar="KEY=VALUE", help="a training setting (as `leacl train --set`), "
+                        "e.g. --set replay_fraction=0.2; repeatable")
     parser.add_argument("--evaluate-only", action="store_true",
                         help="do not train: evaluate the finished runs already in --runs (e.g. "
                              "after `leacl train --resume`) and write the results")
     args = parser.parse_args()
+    try:
+        settings = parse_settings(args.settings)
+    except ValueError as exc:
+        sys.exit(f"error: {exc}")
     args.key = BENCHMARK_SCENES[args.task]
     args.plan = args.plan or args.key
     args.runs = args.runs or Path(f"runs/bench_{args.task}")
@@ -76,8 +83,9 @@ def main() -> None:
         else:
             if run_dir.exists():  # only with --force (checked above)
                 shutil.rmtree(run_dir)
-            config = TrainConfig(plan=args.plan, out=str(run_dir), method=method,
-                                 steps=args.steps, seed=args.seed, envs=args.envs)
+            config = TrainConfig(**{**settings, "plan": args.plan, "out": str(run_dir),
+                                    "method": method, "steps": args.steps, "seed": args.seed,
+                                    "envs": args.envs})
             start = time.perf_counter()
             result = train(config, show_progress=sys.stderr.isatty())
             wall = time.perf_counter() - start

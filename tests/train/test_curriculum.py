@@ -100,3 +100,17 @@ def test_state_round_trip_continues_identically(plan):
         a, b = cur.next_episode(), restored.next_episode()
         assert a.params == b.params and a.stage == b.stage
         assert (a.sim_state is None) == (b.sim_state is None)
+
+
+def test_replay_favours_the_earlier_stage_that_fails_most():
+    bowl = load_plan(builtin_plan_for(
+        "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"))
+    cur = make(bowl, method="no-acl", replay_fraction=0.5)
+    cur.advance("mastered", 0.95)
+    cur.advance("mastered", 0.95)
+    cur.records[0].recent.extend([1.0] * 100)  # stage 0 holds; stage 1 is being forgotten
+    cur.records[1].recent.extend([1.0] * 20 + [0.0] * 80)
+    np.testing.assert_allclose(cur.replay_weights(2), [0.05 / 0.9, 0.85 / 0.9])
+    replays = [s.stage for s in (cur.next_episode() for _ in range(2000)) if s.stage < 2]
+    assert 0.35 < len(replays) / 2000 < 0.65
+    assert 0.9 < replays.count(1) / len(replays) < 0.98

@@ -25,7 +25,8 @@ pytestmark = pytest.mark.sim
 
 def small_config(plan, out, **overrides) -> TrainConfig:
     base = dict(plan=str(plan), out=str(out), steps=2048, envs=1, n_steps=64, batch_size=32,
-                eval_episodes=5, chain_episodes=5, eval_every=64, checkpoint_every=128,
+                eval_episodes=5, confirm_episodes=5, chain_episodes=5, eval_every=64,
+                checkpoint_every=128,
                 teacher_hp={"queue_len": 4, "step_size": 1.0})
     base.update(overrides)
     return TrainConfig(**base)

@@ -114,6 +114,13 @@ class CurriculumCallback(BaseCallback):
             rate = stage_success(self.model, self._pool, self._env_args, cur, k,
                                  cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
+            if rate >= cfg.success_threshold and cfg.confirm_episodes:
+                more = stage_success(self.model, self._pool, self._env_args, cur, k,
+                                     cfg.confirm_episodes,
+                                     cfg.seed + 50_000 + self.num_timesteps)
+                rate = ((rate * cfg.eval_episodes + more * cfg.confirm_episodes)
+                        / (cfg.eval_episodes + cfg.confirm_episodes))
+                self.logger.record(f"eval/{cur.current.name}_confirmed", rate)
             if rate >= cfg.success_threshold and self._chain_works(stages_left):
                 self._advance("mastered", rate)
                 return

@@ -45,6 +45,11 @@ class TrainConfig:
     """A subtask is done when held-out success at its target parameters reaches this."""
     eval_episodes: int = 20
     """Held-out episodes per completion check."""
+    confirm_episodes: int = 40
+    """Further held-out episodes when a check passes; the subtask is done only if all
+    ``eval_episodes + confirm_episodes`` together reach `success_threshold` (0: no
+    confirmation). Repeated 20-episode checks otherwise pass by luck (docs/training.md,
+    "Subtask completion")."""
     chain_episodes: int = 50
     """Held-out chained episodes that must reach `success_threshold` before the last subtask
     may end training early (checked only once that subtask's own check passes; 50 so that a
@@ -79,6 +84,8 @@ class TrainConfig:
                      "eval_every", "checkpoint_every", "start_buffer"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if int(self.confirm_episodes) < 0:
+            raise ValueError(f"confirm_episodes must be >= 0, got {self.confirm_episodes}")
         for name in ("envs_per_worker", "eval_workers"):
             value = getattr(self, name)
             if value is not None and int(value) < 1:

@@ -18,6 +18,9 @@ from leacl.teachers import Teacher, make
 from leacl.train.episode_env import EpisodeSpec
 from leacl.train.stages import GoalEncoder, Stage
 
+REPLAY_FLOOR = 0.05
+"""Replay weight every earlier stage keeps however well it does."""
+
 
 @dataclass
 class StageRecord:
@@ -76,16 +79,30 @@ class Curriculum:
         return self.stage >= len(self.stages)
 
     def next_episode(self) -> EpisodeSpec:
-        """A training episode: mostly the current stage (teacher-chosen parameters), sometimes
-        an earlier stage at its target so the policy keeps what it learned."""
+        """A training episode: mostly the current stage (teacher-chosen parameters), with
+        probability ``replay_fraction`` an earlier stage at its target so the policy keeps
+        what it learned (which one: :meth:`replay_weights`)."""
         k = min(self.stage, len(self.stages) - 1)
         if k > 0 and self.rng.random() < self.replay_fraction:
-            return self.episode_for(int(self.rng.integers(k)), None)
+            return self.episode_for(self.replay_stage(k), None)
         teacher = self.teachers[k]
         if teacher is None:
             return self.episode_for(k, None)
         task = teacher.sample()
         return self.episode_for(k, task.params, task.id)
+
+    def replay_weights(self, k: int) -> np.ndarray:
+        """Replay probabilities of stages ``0..k-1``: each stage's recent failure rate (its
+        last 100 episodes, replays included; 1 before any) plus ``REPLAY_FLOOR``, normalised,
+        so a stage that is being forgotten is replayed most (docs/training.md, "Replay")."""
+        failure = np.array([1.0 - float(np.mean(r.recent)) if r.recent else 1.0
+                            for r in self.records[:k]])
+        weights = failure + REPLAY_FLOOR
+        return weights / weights.sum()
+
+    def replay_stage(self, k: int) -> int:
+        """An earlier stage (< k) to replay, drawn by :meth:`replay_weights`."""
+        return int(self.rng.choice(k, p=self.replay_weights(k)))
 
     def episode_for(self, k: int, params: dict[str, float] | None,
                     task_id: int | None = None) -> EpisodeSpec:
