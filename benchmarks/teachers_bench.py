@@ -64,7 +64,8 @@ def bench(name: str, updates: int, seed: int, **hyperparameters: Any) -> float:
         task = teacher.sample()
         units.append(task.unit)
         success = feedback(task.unit, i)
-        teacher.update(task.id, float(success), success)
+        teacher.update(task.id, float(success), success,
+                       value=0.5 if teacher.needs_value else None)
     total = time.process_time() - start
     replay = BandFeedback(seed, updates)
     start = time.process_time()

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from leacl.teachers import make
-
-from .teacher_toys import BandStudent, mean_dim, toy_space, train
+from leacl.teachers.toy_students import BandStudent, mean_dim, toy_space, train
 
 
 def uniform_baseline(episodes: int, warmup: int, **student) -> dict[str, float]:
@@ -138,3 +137,70 @@ def test_teachers_track_the_improving_region(name: str) -> None:
     assert 0.2 < uniform < 0.3
     for seed in range(2):
         assert _moving_progress(name, seed) > 0.5, name
+
+
+# ---------------------------------------------------------------- SPDL, PLR, GoalGAN, Setter-Solver
+
+
+@pytest.fixture(autouse=False)
+def one_torch_thread():
+    """The trainer runs teachers with one torch thread; so do these tests (two would fight
+    over the cores with anything else running)."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
+@pytest.mark.parametrize(("name", "factor"), [("spdl", 2.5), ("plr", 3.0), ("goal-gan", 2.5),
+                                              ("setter-solver", 2.5)])
+def test_new_teachers_beat_uniform_on_a_student_that_learns_where_it_practises(
+        name: str, factor: float, one_torch_thread) -> None:
+    """Sparse returns; value teachers get the student's true success probability."""
+    uniform = train(make("random", toy_space(), seed=0), BandStudent(7, **SLOW), 2000, 1000,
+                    sparse=True)
+    for seed in range(2):
+        stats = train(make(name, toy_space(), seed=seed), BandStudent(10 + seed, **SLOW), 2000,
+                      warmup=1000, sparse=True)
+        assert stats["band"] > factor * uniform["band"], (name, seed, stats, uniform)
+        assert stats["level"] > uniform["level"] + 0.2, (name, seed, stats, uniform)
+
+
+def test_spdl_moves_to_the_target_for_a_student_that_always_succeeds() -> None:
+    teacher = make("spdl", toy_space(), seed=0)
+    assert not teacher.target_reached
+    train(teacher, BandStudent(1, mode="always"), 6000)
+    assert teacher.target_reached
+    np.testing.assert_allclose(teacher.mean, [1.0, 1.0], atol=0.1)
+
+
+def test_spdl_stays_near_the_easy_start_for_a_failing_student() -> None:
+    teacher = make("spdl", toy_space(), seed=0)
+    train(teacher, BandStudent(1, mode="never"), 2000)
+    assert np.all(teacher.mean < 0.3) and not teacher.target_reached
+
+
+def test_plr_replays_the_levels_with_the_largest_value_loss() -> None:
+    teacher = make("plr", toy_space(), seed=0, min_levels=10, replay_prob=1.0)
+    for _ in range(10):  # ten levels; the one nearest (0.5, 0.5) gets the largest loss
+        task = teacher.sample()
+        teacher.update(task.id, 1.0, value=1.0 - abs(task.unit[0] - 0.5))
+    best = teacher.levels[int(np.argmax(teacher.scores))]
+    replays = [teacher.sample() for _ in range(200)]
+    share = np.mean([t.unit.tolist() == best for t in replays])
+    assert share > 0.8  # rank^(1/0.1): the top level dominates, staleness keeps the rest alive
+    assert all(t.meta["replay"] for t in replays)
+
+
+@pytest.mark.parametrize("name", ["spdl", "plr"])
+def test_value_teachers_refuse_an_update_without_a_value(name: str) -> None:
+    teacher = make(name, toy_space(), seed=0)
+    task = teacher.sample()
+    with pytest.raises(ValueError, match="value estimate"):
+        teacher.update(task.id, 1.0, True)
+    with pytest.raises(ValueError, match="value estimate"):
+        teacher.update(task.id, 1.0, True, value=float("nan"))
+    teacher.update(task.id, 1.0, True, value=0.5)  # the refused reports consumed nothing
+    assert teacher.needs_value and "value" in teacher.requirements()

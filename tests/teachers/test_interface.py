@@ -17,25 +17,28 @@ from leacl.teachers import (
     make,
     teacher_class,
 )
-
-from .teacher_toys import toy_space
+from leacl.teachers.toy_students import toy_space
 
 ALL = sorted(available())
 # Small refit/split sizes so every algorithm's model is active within a few hundred episodes.
 FAST_HP = {"alp-gmm": {"fit_rate": 40, "potential_ks": (2, 3, 4)},
            "covar-gmm": {"fit_rate": 40, "potential_ks": (2, 3, 4)},
            "riac": {"max_region_size": 40, "nb_split_attempts": 10},
-           "adr": {"queue_len": 5}, "ladder-adr": {"queue_len": 5}}
+           "adr": {"queue_len": 5}, "ladder-adr": {"queue_len": 5},
+           "spdl": {"update_every": 20}, "plr": {"min_levels": 5},
+           "goal-gan": {"update_every": 40, "gan_steps": 10},
+           "setter-solver": {"update_every": 40, "steps": 10}}
 
 
 def build(name: str, seed: int | None = 0, **extra):
     return make(name, toy_space(), seed=seed, **{**FAST_HP.get(name, {}), **extra})
 
 
-def feedback(unit: np.ndarray) -> tuple[float, bool]:
-    """Deterministic, position-dependent feedback (no RNG, so replays are exact)."""
+def feedback(unit: np.ndarray) -> tuple[float, bool, float]:
+    """Deterministic, position-dependent (return, success, value) (no RNG, so replays are
+    exact); teachers that do not need a value estimate ignore the third."""
     ret = float(np.sin(7.0 * unit[0]) * np.cos(3.0 * unit[1]))
-    return ret, bool(unit[0] < 0.5)
+    return ret, bool(unit[0] < 0.5), float(1.0 - unit[0])
 
 
 def run(teacher, steps: int, lag: int = 3) -> list[list[float]]:
@@ -98,12 +101,12 @@ def test_unknown_and_duplicate_ids_raise(name: str) -> None:
     teacher = build(name)
     task = teacher.sample()
     with pytest.raises(TaskIdError, match="never issued"):
-        teacher.update(task.id + 1, 0.0, False)
+        teacher.update(task.id + 1, 0.0, False, value=0.0)
     with pytest.raises(TaskIdError, match="never issued"):
-        teacher.update("abc", 0.0, False)  # type: ignore[arg-type]
-    teacher.update(task.id, 0.0, False)
+        teacher.update("abc", 0.0, False, value=0.0)  # type: ignore[arg-type]
+    teacher.update(task.id, 0.0, False, value=0.0)
     with pytest.raises(TaskIdError, match="already reported"):
-        teacher.update(task.id, 0.0, False)
+        teacher.update(task.id, 0.0, False, value=0.0)
     assert teacher.n_updates == 1
 
 
@@ -179,22 +182,30 @@ def test_load_state_checks_teacher_space_and_config() -> None:
 
 
 def test_registry() -> None:
-    assert set(ALL) == {"random", "adr", "ladder-adr", "alp-gmm", "covar-gmm", "riac"}
+    assert set(ALL) == {"random", "adr", "ladder-adr", "alp-gmm", "covar-gmm", "riac", "spdl",
+                        "plr", "goal-gan", "setter-solver"}
     assert all(available().values())
     with pytest.raises(ValueError, match="unknown teacher 'nope'"):
         teacher_class("nope")
 
 
 def test_teacher_modules_import_no_rl_library() -> None:
-    """The core stays numpy (+ threadpoolctl from sklearn's stack): no torch, SB3, gymnasium."""
+    """The core stays numpy (+ scipy and threadpoolctl from sklearn's stack). torch only where
+    an algorithm learns a network (GoalGAN, Setter-Solver), imported inside their functions,
+    so that importing the package never loads it; no SB3, gymnasium, tensorflow anywhere."""
     import ast
+    import subprocess
+    import sys
     from pathlib import Path
 
     import leacl.teachers
 
     banned = {"torch", "stable_baselines3", "gymnasium", "gym", "tensorflow"}
+    learned = {"goal_gan.py", "setter_solver.py"}
     for path in Path(leacl.teachers.__file__).parent.glob("*.py"):
         tree = ast.parse(path.read_text())
+        nested = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
+                  for n in ast.walk(f)}
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
                 roots = {alias.name.split(".")[0] for alias in node.names}
@@ -202,4 +213,10 @@ def test_teacher_modules_import_no_rl_library() -> None:
                 roots = {node.module.split(".")[0]}
             else:
                 continue
-            assert not roots & banned, f"{path.name} imports {roots & banned}"
+            allowed = ({"torch"} if path.name == "_nets.py"
+                       or (path.name in learned and id(node) in nested) else set())
+            assert not roots & (banned - allowed), f"{path.name} imports {roots & banned}"
+    probe = "import sys, leacl.teachers; print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"

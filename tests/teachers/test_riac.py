@@ -7,8 +7,7 @@ import pytest
 
 from leacl.teachers import make
 from leacl.teachers.riac import _alp_batch, _Region
-
-from .teacher_toys import toy_space
+from leacl.teachers.toy_students import toy_space
 
 
 def region_with(perfs: list[float]) -> _Region:

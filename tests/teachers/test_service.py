@@ -8,8 +8,7 @@ import time
 import pytest
 
 from leacl.teachers import RandomTeacher, Task, TaskIdError, Teacher, TeacherService, make
-
-from .teacher_toys import toy_space
+from leacl.teachers.toy_students import toy_space
 
 
 class RacyTeacher(RandomTeacher):

@@ -182,3 +182,18 @@ def test_cli_refuses_bad_env_counts_in_one_line(easy_plan, tmp_path, bad):
     assert "Traceback" not in proc.stderr + proc.stdout
     assert (proc.stdout + proc.stderr).strip().startswith("error:")
     assert not out.exists()
+
+
+def test_a_value_teacher_learns_from_the_critics_start_estimates(hard_plan, tmp_path):
+    """PLR needs V(s0) with every report: the trainer supplies the critic's estimate, and the
+    level scores |return - V(s0)| it keeps are those of the policy's critic (returns are 0
+    here, so each score is the critic's |V(s0)| at that episode's start)."""
+    run = tmp_path / "run"
+    train(small_config(hard_plan, run, steps=256, teacher="plr", teacher_hp={}),
+          show_progress=False)
+    state, _, _ = read_checkpoint(latest_checkpoint(run, []))
+    plr = state["teachers"][0]
+    assert plr["teacher"] == "plr" and plr["n_updates"] >= 4
+    scores = plr["algo"]["scores"]
+    assert scores and all(0.0 <= s < 5.0 for s in scores)
+    assert len(set(scores)) > 1  # different starts, different estimates (not a constant)

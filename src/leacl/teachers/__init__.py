@@ -19,15 +19,20 @@ from leacl.teachers.alp_gmm import ALPGMMTeacher
 from leacl.teachers.base import Task, Teacher
 from leacl.teachers.covar_gmm import CovarGMMTeacher
 from leacl.teachers.errors import MissingRequirementError, StateError, TaskIdError, TeacherError
+from leacl.teachers.goal_gan import GoalGANTeacher
 from leacl.teachers.ladder_adr import LadderADRTeacher
+from leacl.teachers.plr import PLRTeacher
 from leacl.teachers.random import RandomTeacher
 from leacl.teachers.riac import RIACTeacher
 from leacl.teachers.service import TeacherService
+from leacl.teachers.setter_solver import SetterSolverTeacher
 from leacl.teachers.space import Dim, TaskSpace
+from leacl.teachers.spdl import SPDLTeacher
 
 _REGISTRY: dict[str, type[Teacher]] = {
     cls.name: cls for cls in (RandomTeacher, ADRTeacher, LadderADRTeacher, ALPGMMTeacher,
-                              CovarGMMTeacher, RIACTeacher)
+                              CovarGMMTeacher, RIACTeacher, SPDLTeacher, PLRTeacher,
+                              GoalGANTeacher, SetterSolverTeacher)
 }
 
 
@@ -54,7 +59,8 @@ def make(name: str, space: TaskSpace, **hyperparameters: Any) -> Teacher:
         raise ValueError(f"teacher {name!r}: {exc}") from None
 
 
-__all__ = ["ADRTeacher", "ALPGMMTeacher", "CovarGMMTeacher", "Dim", "LadderADRTeacher",
-           "MissingRequirementError", "RIACTeacher", "RandomTeacher", "StateError", "Task",
+__all__ = ["ADRTeacher", "ALPGMMTeacher", "CovarGMMTeacher", "Dim", "GoalGANTeacher",
+           "LadderADRTeacher", "MissingRequirementError", "PLRTeacher", "RIACTeacher",
+           "RandomTeacher", "SPDLTeacher", "SetterSolverTeacher", "StateError", "Task",
            "TaskIdError", "TaskSpace", "Teacher", "TeacherError", "TeacherService", "available",
            "make", "teacher_class"]

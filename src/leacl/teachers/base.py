@@ -37,6 +37,8 @@ _REQUIREMENT_HINTS = {
     "return_range": "the range of episode returns: pass return_range=(low, high) so returns "
                     "can be normalised to [0, 1]",
 }
+VALUE_HINT = ("the learner's value estimate of each task's start state: pass value=... to "
+              "update() (the trainer does so for teachers that list 'value' in requirements())")
 
 
 class Task(NamedTuple):
@@ -118,6 +120,7 @@ class Teacher(ABC):
         self._next_id = 0
         self._n_updates = 0
         self._pending: dict[int, Task] = {}
+        self._value = 0.0
         self.config: dict[str, Any] = {}
         self._check_requirements()
 
@@ -136,6 +139,8 @@ class Teacher(ABC):
         have = {"ladder": self.space.ladder is not None, "initial": self.space.has_initial,
                 "success": self.signal == "success", "return_range": self.return_range is not None}
         for requirement in self.requirements():
+            if requirement == "value":
+                continue  # supplied with each update; checked there
             options = requirement.split("|")
             if not any(have[o] for o in options):
                 needs = "; or ".join(_REQUIREMENT_HINTS[o] for o in options)
@@ -156,20 +161,38 @@ class Teacher(ABC):
         """Draw ``n`` tasks, e.g. one per parallel environment; all stay pending."""
         return [self.sample() for _ in range(n)]
 
-    def update(self, task_id: int | Task, ret: float, success: bool | None = None) -> None:
+    def update(self, task_id: int | Task, ret: float, success: bool | None = None,
+               value: float | None = None) -> None:
         """Report the outcome of a pending task's episode.
 
+        :param value: the learner's value estimate of the episode's start state, for teachers
+            whose :meth:`requirements` include ``"value"`` (others ignore it).
         :raises TaskIdError: the id was never issued, or was already reported or cancelled.
-        :raises ValueError: the return is not finite, or ``success`` is missing while the teacher
-            uses ``signal="success"``.
+        :raises ValueError: the return or value is not finite, ``success`` is missing while the
+            teacher uses ``signal="success"``, or ``value`` is missing while it needs one.
         """
         task = self._pending.get(task_id.id if isinstance(task_id, Task) else task_id)
         if task is None:
             task = self._pending_task(task_id)  # raises the precise TaskIdError
         performance = self._performance(task.id, ret, success)
+        if self.needs_value:
+            if value is None or not math.isfinite(float(value)):
+                raise ValueError(f"teacher {self.name!r} needs {VALUE_HINT}; task {task.id} "
+                                 f"got value={value!r}")
+            self._value = float(value)
         del self._pending[task.id]
         self._n_updates += 1
         self._observe(task, performance)
+
+    @property
+    def needs_value(self) -> bool:
+        """Whether :meth:`update` must be given the learner's value estimate."""
+        return "value" in self.requirements()
+
+    @property
+    def last_value(self) -> float:
+        """The value estimate passed with the update being observed (teachers needing one)."""
+        return self._value
 
     def cancel(self, task_id: int | Task) -> None:
         """Forget a pending task without feedback (its episode was abandoned)."""

@@ -68,6 +68,12 @@ class Curriculum:
         self.records = [StageRecord(s.name) for s in stages]
         self.stage = 0
 
+    @property
+    def needs_value(self) -> bool:
+        """Whether a teacher needs the learner's value estimate of each episode's start
+        (``info["start_value"]`` in :meth:`report`)."""
+        return any(t is not None and t.needs_value for t in self.teachers)
+
     # --- episodes -----------------------------------------------------------------------
 
     @property
@@ -132,7 +138,7 @@ class Curriculum:
         task_id = info.get("task_id")
         teacher = self.teachers[k]
         if task_id is not None and teacher is not None and teacher.is_pending(task_id):
-            teacher.update(task_id, ret, success)
+            teacher.update(task_id, ret, success, value=info.get("start_value"))
 
     def add_start_state(self, k: int, end_state: np.ndarray) -> None:
         """Keep an end state in which stage `k` succeeded at its target: stage k+1 may start

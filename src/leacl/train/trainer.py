@@ -18,6 +18,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from stable_baselines3 import PPO
@@ -54,6 +55,15 @@ def make_episode_env(bddl: str, horizon: int, goal_dim: int,
 
     return EpisodeEnv(LiberoEnv(bddl, horizon=horizon, goal_dim=goal_dim,
                                 render_mode=render_mode))
+
+
+def start_values(policy: Any, obs: np.ndarray) -> np.ndarray:
+    """The policy's critic on a batch of observations (what SPDL and PLR learn from)."""
+    import torch
+
+    with torch.no_grad():
+        values = policy.predict_values(torch.as_tensor(obs, device=policy.device))
+    return values.cpu().numpy().reshape(-1).astype(np.float64)
 
 
 def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
@@ -115,6 +125,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
         model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
     else:
         model = new_ppo(config, cvenv, run_dir / "tensorboard")
+    cvenv.value_fn = partial(start_values, model.policy)
     start = time.perf_counter()
     columns = (TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),

@@ -4,10 +4,14 @@ Each env always has one episode running and one queued (see `episode_env`). When
 done, the episode that just started there is the one queued before, so we queue a fresh one for
 after it. Returns are summed here (rewards are sparse, so the return is the success flag).
 On a `LiberoVecEnv` the queueing rides on the next step's message to the worker
-(`queue_env_method`) instead of costing a round trip per finished episode.
+(`queue_env_method`) instead of costing a round trip per finished episode. For teachers that
+need the learner's value estimate of an episode's start (SPDL, PLR), `value_fn` maps the first
+observations of new episodes to values, and the estimate goes with the episode's report.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
@@ -21,6 +25,9 @@ class CurriculumVecEnv(VecEnvWrapper):
         super().__init__(venv)
         self.curriculum = curriculum
         self._returns = np.zeros(self.num_envs, dtype=np.float64)
+        self.value_fn: Callable[[np.ndarray], np.ndarray] | None = None
+        """First observations -> the learner's value estimates (set by the trainer)."""
+        self._start_values = np.zeros(self.num_envs, dtype=np.float64)
         self.episode_lengths: list[int] = []
         queue = getattr(venv, "queue_env_method", None)
         self._queue = queue if queue is not None else venv.env_method
@@ -32,18 +39,30 @@ class CurriculumVecEnv(VecEnvWrapper):
         for i in range(self.num_envs):
             self._queue("queue_episode", self.curriculum.next_episode(), indices=[i])
         self._returns[:] = 0.0
+        self._note_start_values(obs, np.arange(self.num_envs))
         return obs
+
+    def _note_start_values(self, obs: VecEnvObs, envs: np.ndarray) -> None:
+        """Value estimates of the episodes starting in ``envs`` (only when a teacher needs
+        them)."""
+        if self.value_fn is None or not len(envs) or not self.curriculum.needs_value:
+            return
+        assert isinstance(obs, np.ndarray)
+        self._start_values[envs] = self.value_fn(obs[envs])
 
     def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, dones, infos = self.venv.step_wait()
         self._returns += rewards
-        for i in np.flatnonzero(dones):
+        done = np.flatnonzero(dones)
+        for i in done:
             info = infos[i]
+            info["start_value"] = float(self._start_values[i])
             self.curriculum.report(info, float(self._returns[i]))
             self.episode_lengths.append(int(info.get("episode_steps", 0)))
             info.pop("end_state", None)  # large and only the curriculum needs it
             self._returns[i] = 0.0
             self._queue("queue_episode", self.curriculum.next_episode(), indices=[int(i)])
+        self._note_start_values(obs, done)
         return obs, rewards, dones, infos
 
     def requeue(self) -> None:

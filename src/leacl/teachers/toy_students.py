@@ -1,4 +1,10 @@
-"""Synthetic students and spaces shared by the teacher tests."""
+"""Synthetic students and a toy task space for judging teachers without a simulator.
+
+A `BandStudent` masters every task up to its level and learns only where it practises (the
+edge of its competence), so a teacher is better than uniform sampling exactly when it sends
+the student there. Used by the teacher tests and `benchmarks/teacher_comparison.py`
+(docs/teachers.md, "Comparison").
+"""
 
 from __future__ import annotations
 
@@ -63,11 +69,14 @@ class BandStudent:
 
 
 def train(teacher: Teacher, student: BandStudent, episodes: int,
-          warmup: int = 0) -> dict[str, float]:
+          warmup: int = 0, *, sparse: bool = False) -> dict[str, float]:
     """Run the teacher-student loop for ``warmup + episodes`` episodes.
 
-    Returns, over the last ``episodes``, the share of tasks in the student's learning band and
-    the share of hopeless ones (success probability 0).
+    With ``sparse`` the return is the success flag (a sparse-reward episode). A teacher that
+    needs value estimates gets the student's true success probability before the episode
+    (a perfect critic). Returns, over the last ``episodes``, the share of tasks in the
+    student's learning band, the share of hopeless ones (success probability 0), and the
+    student's final level.
     """
     in_band = hopeless = 0
     for i in range(warmup + episodes):
@@ -75,6 +84,9 @@ def train(teacher: Teacher, student: BandStudent, episodes: int,
         if i >= warmup:
             in_band += student.in_band(task.unit)
             hopeless += student.p_success(task.unit) == 0.0
+        value = student.p_success(task.unit)
         ret, success = student.episode(task)
-        teacher.update(task.id, ret, success)
-    return {"band": in_band / episodes, "hopeless": hopeless / episodes}
+        teacher.update(task.id, float(success) if sparse else ret, success,
+                       value=value if teacher.needs_value else None)
+    return {"band": in_band / episodes, "hopeless": hopeless / episodes,
+            "level": student.level}
