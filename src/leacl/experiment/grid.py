@@ -107,8 +107,9 @@ class GridSpec:
                    int(data.get("episodes", 1000)), dict(data.get("settings") or {}))
 
     def cells(self) -> list[Cell]:
-        """Task-major, then method, then seed: the order cells run and report in."""
-        return [Cell(t, m, s) for t in self.tasks for m in self.methods for s in self.seeds]
+        """The order cells run in: task-major, then seed, then method, so a grid stopped
+        part-way has every method at its first seeds (a complete, if narrower, table)."""
+        return [Cell(t, m, s) for t in self.tasks for s in self.seeds for m in self.methods]
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)
