@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from leacl.teachers import available, make
-from leacl.teachers.toy_students import BandStudent, first_dim, mean_dim, toy_space
+from leacl.teachers.toy_students import BandStudent, first_dim, mean_dim, toy_space, train
 
 RESULTS = Path(__file__).resolve().parent / "results"
 STUDENTS = {"slow": {"rate": 0.0005, "band": 0.1, "difficulty": first_dim},
@@ -34,27 +34,13 @@ CURVE_EVERY = 100
 
 
 def run(teacher_name: str, student_name: str, seed: int, episodes: int) -> dict:
-    """One teacher-student run: final level, band and hopeless shares, level curve."""
-    teacher = make(teacher_name, toy_space(), seed=seed)
-    student = BandStudent(100 + seed, **STUDENTS[student_name])
-    start = episodes // 3
-    in_band = hopeless = 0
-    curve = []
+    """One teacher-student run (sparse returns): final level, band and hopeless shares over
+    the last two thirds, level curve, CPU seconds."""
     t0 = time.process_time()
-    for i in range(episodes):
-        task = teacher.sample()
-        if i >= start:
-            in_band += student.in_band(task.unit)
-            hopeless += student.p_success(task.unit) == 0.0
-        value = student.p_success(task.unit)
-        _, success = student.episode(task)
-        teacher.update(task.id, float(success), success,
-                       value=value if teacher.needs_value else None)
-        if (i + 1) % CURVE_EVERY == 0:
-            curve.append(student.level)
-    return {"level": student.level, "band": in_band / (episodes - start),
-            "hopeless": hopeless / (episodes - start), "curve": curve,
-            "cpu_s": time.process_time() - t0}
+    stats = train(make(teacher_name, toy_space(), seed=seed),
+                  BandStudent(100 + seed, **STUDENTS[student_name]), episodes - episodes // 3,
+                  warmup=episodes // 3, sparse=True, curve_every=CURVE_EVERY)
+    return {**stats, "cpu_s": time.process_time() - t0}
 
 
 def main() -> None:

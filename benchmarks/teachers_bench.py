@@ -121,17 +121,27 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--teachers", default=",".join(available()),
+                        help="comma-separated teacher names (default: all registered)")
+    parser.add_argument("--no-refit-tables", action="store_true",
+                        help="skip the GMM refit and cheaper-settings tables")
     args = parser.parse_args()
+    import torch
+
+    torch.set_num_threads(1)  # as in the trainer (GoalGAN and Setter-Solver fit small nets)
+    teachers = args.teachers.split(",")
     print(f"python {platform.python_version()}, numpy {np.__version__}, "
           f"{platform.processor() or platform.machine()}, {args.updates} updates, "
           f"best of {args.repeat}, seed {args.seed}\n")
-    for name in available():  # untimed warm-up: loads the compiled kernels
+    for name in teachers:  # untimed warm-up: loads the compiled kernels
         bench(name, 1000, args.seed + 1)
     print("| teacher | CPU us per sample+update (amortised) |")
     print("|---|---:|")
-    for name in available():
+    for name in teachers:
         print(f"| {name} | {best_of(args.repeat, name, args.updates, args.seed):.1f} |",
               flush=True)
+    if args.no_refit_tables:
+        return
 
     ours, theirs = refit_times(args.seed, args.repeat)
     print("\n| one refit, k = 2..10, 150 points | CPU ms |")

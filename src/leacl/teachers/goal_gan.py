@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers.base import Task, Teacher
+from leacl.teachers._generative import GenerativeTeacher
 from leacl.teachers.space import TaskSpace
 
 
@@ -32,7 +32,7 @@ def neighbour_rates(points: np.ndarray, performance: np.ndarray, k: int) -> np.n
     return performance[nearest].mean(axis=1)
 
 
-class GoalGANTeacher(Teacher):
+class GoalGANTeacher(GenerativeTeacher):
     """Generates tasks the learner solves between ``r_min`` and ``r_max`` of the time.
 
     :param noise_dim: size of the generator's noise input.
@@ -82,23 +82,10 @@ class GoalGANTeacher(Teacher):
         self._generator = _nets.mlp([noise_dim, hidden, hidden, d], self._rng,
                                     out_act=nn.Sigmoid())
         self._discriminator = _nets.mlp([d, hidden, hidden, 1], self._rng)
-        self._tasks: list[list[float]] = []
-        self._perf: list[float] = []
-        self._since_fit = 0
-        self._fits = 0
         self._goid_share = 0.0
 
-    @property
-    def fitted(self) -> bool:
-        return self._fits > 0
-
-    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
+    def _generate(self) -> tuple[np.ndarray, dict[str, Any]]:
         cfg = self.config
-        if not self.fitted:
-            if self.space.initial_unit is None:
-                return self._rng.random(self.space.ndim), {"source": "uniform"}
-            noise = cfg["init_std"] * self._rng.standard_normal(self.space.ndim)
-            return np.clip(self.space.initial_unit + noise, 0.0, 1.0), {"source": "initial"}
         if self._rng.random() < cfg["random_prob"]:
             return self._rng.random(self.space.ndim), {"source": "uniform"}
         import torch
@@ -110,29 +97,18 @@ class GoalGANTeacher(Teacher):
             goal = self._generator(tensor(z))[0].numpy().astype(float)
         return np.clip(goal, 0.0, 1.0), {"source": "generator"}
 
-    def _observe(self, task: Task, performance: float) -> None:
-        self._tasks.append(task.unit.tolist())
-        self._perf.append(float(performance))
-        window = self.config["window"]
-        if len(self._tasks) > window:
-            del self._tasks[:-window], self._perf[:-window]
-        self._since_fit += 1
-        if self._since_fit >= self.config["update_every"]:
-            self._since_fit = 0
-            self._fit()
-
-    def _fit(self) -> None:
+    def _fit(self) -> bool:
         import torch
 
         from leacl.teachers._nets import tensor
 
         cfg = self.config
-        points = np.asarray(self._tasks)
-        rates = neighbour_rates(points, np.asarray(self._perf), cfg["k_neighbours"])
+        points, performance = self.window()
+        rates = neighbour_rates(points, performance, cfg["k_neighbours"])
         labels = ((rates >= cfg["r_min"]) & (rates <= cfg["r_max"])).astype(float)
         self._goid_share = float(labels.mean())
         if not labels.any():
-            return  # nothing of intermediate difficulty yet: keep the current generator
+            return False  # nothing of intermediate difficulty yet: keep the current tasks
         g_opt = torch.optim.Adam(self._generator.parameters(), lr=cfg["lr"], betas=(0.5, 0.999))
         d_opt = torch.optim.Adam(self._discriminator.parameters(), lr=cfg["lr"],
                                  betas=(0.5, 0.999))
@@ -153,27 +129,21 @@ class GoalGANTeacher(Teacher):
             g_opt.zero_grad()
             g_loss.backward()
             g_opt.step()
-        self._fits += 1
+        return True
 
     def _metrics(self) -> dict[str, float]:
         return {"goal_gan/fits": float(self._fits), "goal_gan/goid_share": self._goid_share}
 
-    def _algo_state(self) -> dict[str, Any]:
+    def _model_state(self) -> dict[str, Any]:
         from leacl.teachers._nets import weights_to_plain
 
         return {"generator": weights_to_plain(self._generator),
                 "discriminator": weights_to_plain(self._discriminator),
-                "tasks": self._tasks, "performance": self._perf,
-                "since_fit": self._since_fit, "fits": self._fits,
                 "goid_share": self._goid_share}
 
-    def _load_algo_state(self, state: Mapping[str, Any]) -> None:
+    def _load_model_state(self, state: Mapping[str, Any]) -> None:
         from leacl.teachers._nets import load_plain_weights
 
         load_plain_weights(self._generator, state["generator"])
         load_plain_weights(self._discriminator, state["discriminator"])
-        self._tasks = [list(t) for t in state["tasks"]]
-        self._perf = [float(p) for p in state["performance"]]
-        self._since_fit = int(state["since_fit"])
-        self._fits = int(state["fits"])
         self._goid_share = float(state["goid_share"])

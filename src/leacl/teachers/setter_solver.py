@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from leacl.teachers.base import Task, Teacher
+from leacl.teachers._generative import GenerativeTeacher
 from leacl.teachers.space import TaskSpace
 
 
-class SetterSolverTeacher(Teacher):
+class SetterSolverTeacher(GenerativeTeacher):
     """Proposes tasks at a sampled feasibility through a learned setter and judge.
 
     :param noise_dim: size of the setter's noise input.
@@ -67,19 +67,10 @@ class SetterSolverTeacher(Teacher):
         self._setter = _nets.mlp([noise_dim + 1, hidden, hidden, d], self._rng,
                                  out_act=nn.Sigmoid())
         self._judge = _nets.mlp([d, hidden, hidden, 1], self._rng)
-        self._tasks: list[list[float]] = []
-        self._success: list[float] = []
-        self._since_fit = 0
-        self._fits = 0
         self._judge_loss = 0.0
 
-    def _propose(self) -> tuple[np.ndarray, dict[str, Any]]:
+    def _generate(self) -> tuple[np.ndarray, dict[str, Any]]:
         cfg = self.config
-        if self._fits == 0:
-            if self.space.initial_unit is None:
-                return self._rng.random(self.space.ndim), {"feasibility": None}
-            noise = cfg["init_std"] * self._rng.standard_normal(self.space.ndim)
-            return np.clip(self.space.initial_unit + noise, 0.0, 1.0), {"feasibility": None}
         import torch
 
         from leacl.teachers._nets import tensor
@@ -88,27 +79,16 @@ class SetterSolverTeacher(Teacher):
         z = self._rng.standard_normal(cfg["noise_dim"])
         with torch.no_grad():
             task = self._setter(tensor(np.append(z, f)[None, :]))[0].numpy().astype(float)
-        return np.clip(task, 0.0, 1.0), {"feasibility": f}
+        return np.clip(task, 0.0, 1.0), {"source": "setter", "feasibility": f}
 
-    def _observe(self, task: Task, performance: float) -> None:
-        self._tasks.append(task.unit.tolist())
-        self._success.append(min(max(float(performance), 0.0), 1.0))
-        window = self.config["window"]
-        if len(self._tasks) > window:
-            del self._tasks[:-window], self._success[:-window]
-        self._since_fit += 1
-        if self._since_fit >= self.config["update_every"]:
-            self._since_fit = 0
-            self._fit()
-
-    def _fit(self) -> None:
+    def _fit(self) -> bool:
         import torch
         import torch.nn.functional as F
 
         from leacl.teachers._nets import tensor
 
         cfg = self.config
-        points, success = np.asarray(self._tasks), np.asarray(self._success)
+        points, success = self.window()
         n, batch = len(points), cfg["batch_size"]
         judge_opt = torch.optim.Adam(self._judge.parameters(), lr=cfg["lr"])
         for _ in range(cfg["steps"]):
@@ -138,26 +118,21 @@ class SetterSolverTeacher(Teacher):
         finally:
             for p in self._judge.parameters():
                 p.requires_grad_(True)
-        self._fits += 1
+        return True
 
     def _metrics(self) -> dict[str, float]:
         return {"setter_solver/fits": float(self._fits),
                 "setter_solver/judge_loss": self._judge_loss}
 
-    def _algo_state(self) -> dict[str, Any]:
+    def _model_state(self) -> dict[str, Any]:
         from leacl.teachers._nets import weights_to_plain
 
         return {"setter": weights_to_plain(self._setter), "judge": weights_to_plain(self._judge),
-                "tasks": self._tasks, "success": self._success, "since_fit": self._since_fit,
-                "fits": self._fits, "judge_loss": self._judge_loss}
+                "judge_loss": self._judge_loss}
 
-    def _load_algo_state(self, state: Mapping[str, Any]) -> None:
+    def _load_model_state(self, state: Mapping[str, Any]) -> None:
         from leacl.teachers._nets import load_plain_weights
 
         load_plain_weights(self._setter, state["setter"])
         load_plain_weights(self._judge, state["judge"])
-        self._tasks = [list(t) for t in state["tasks"]]
-        self._success = [float(s) for s in state["success"]]
-        self._since_fit = int(state["since_fit"])
-        self._fits = int(state["fits"])
         self._judge_loss = float(state["judge_loss"])

@@ -9,6 +9,7 @@ the student there. Used by the teacher tests and `benchmarks/teacher_comparison.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -69,16 +70,18 @@ class BandStudent:
 
 
 def train(teacher: Teacher, student: BandStudent, episodes: int,
-          warmup: int = 0, *, sparse: bool = False) -> dict[str, float]:
+          warmup: int = 0, *, sparse: bool = False, curve_every: int = 0) -> dict[str, Any]:
     """Run the teacher-student loop for ``warmup + episodes`` episodes.
 
     With ``sparse`` the return is the success flag (a sparse-reward episode). A teacher that
     needs value estimates gets the student's true success probability before the episode
     (a perfect critic). Returns, over the last ``episodes``, the share of tasks in the
-    student's learning band, the share of hopeless ones (success probability 0), and the
-    student's final level.
+    student's learning band (``band``), the share of hopeless ones (success probability 0,
+    ``hopeless``), the student's final ``level`` and, with ``curve_every``, its level after
+    every ``curve_every`` episodes (``curve``).
     """
     in_band = hopeless = 0
+    curve: list[float] = []
     for i in range(warmup + episodes):
         task = teacher.sample()
         if i >= warmup:
@@ -88,5 +91,7 @@ def train(teacher: Teacher, student: BandStudent, episodes: int,
         ret, success = student.episode(task)
         teacher.update(task.id, float(success) if sparse else ret, success,
                        value=value if teacher.needs_value else None)
+        if curve_every and (i + 1) % curve_every == 0:
+            curve.append(student.level)
     return {"band": in_band / episodes, "hopeless": hopeless / episodes,
-            "level": student.level}
+            "level": student.level, "curve": curve}
