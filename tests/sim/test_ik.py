@@ -31,3 +31,18 @@ def test_ik_reaches_the_rest_pose_from_awkward_arm_configurations() -> None:
             assert np.linalg.norm(d.site_xpos[ik.site] - target) < IK_POS_TOL
     finally:
         scene.close()
+
+
+def test_orientation_error_is_half_the_summed_column_cross_products():
+    from leacl.sim.samplers.ik import axis_angle, orientation_error
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        axes = rng.normal(size=(2, 3))
+        rot = axis_angle(axes[0] / np.linalg.norm(axes[0]), float(rng.uniform(-3, 3)))
+        goal = axis_angle(axes[1] / np.linalg.norm(axes[1]), float(rng.uniform(-3, 3)))
+        expected = 0.5 * sum(np.cross(rot[:, i], goal[:, i]) for i in range(3))
+        np.testing.assert_allclose(orientation_error(rot, goal), expected, atol=1e-12)
+    small = axis_angle(np.array([0.0, 0.0, 1.0]), 0.01)
+    np.testing.assert_allclose(orientation_error(np.eye(3), small), [0, 0, np.sin(0.01)],
+                               atol=1e-12)

@@ -59,10 +59,7 @@ class ArmIK:
         for _ in range(_IK_ITERS):
             mujoco.mj_kinematics(m, d)
             pos_err = target - d.site_xpos[site]
-            rot = d.site_xmat[site].reshape(3, 3)
-            rot_err = 0.5 * (np.cross(rot[:, 0], goal_rot[:, 0])
-                             + np.cross(rot[:, 1], goal_rot[:, 1])
-                             + np.cross(rot[:, 2], goal_rot[:, 2]))
+            rot_err = orientation_error(d.site_xmat[site].reshape(3, 3), goal_rot)
             if np.linalg.norm(pos_err) < IK_POS_TOL and np.linalg.norm(rot_err) < IK_ROT_TOL:
                 return True
             mujoco.mj_comPos(m, d)
@@ -76,6 +73,15 @@ class ArmIK:
             d.qpos[qadr] = np.clip(d.qpos[qadr] + step, self._low, self._high)
         mujoco.mj_kinematics(m, d)
         return False
+
+
+def orientation_error(rot: np.ndarray, goal_rot: np.ndarray) -> np.ndarray:
+    """The rotation error ½ Σᵢ rot[:, i] × goal_rot[:, i] (the axis times the sine of the angle
+    that takes ``rot`` to ``goal_rot``, for small angles), as the vee of the skew part of
+    goal_rot · rotᵀ: one 3×3 product instead of three ``np.cross`` calls, which cost ~14 % of
+    a worker's time when carry starts are built (py-spy, task 2's run 3)."""
+    a = goal_rot @ rot.T
+    return 0.5 * np.array([a[2, 1] - a[1, 2], a[0, 2] - a[2, 0], a[1, 0] - a[0, 1]])
 
 
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
