@@ -1,0 +1,92 @@
+"""How secure are a run's grasps? Lift straight up from the grasp subtask's successful ends.
+
+Takes a run's newest checkpoint, the start-state buffer of the subtask before ``--stage`` (the
+end states in which the grasp subtask succeeded at its target, exactly what ``--stage`` trains
+from), and from each of ``--episodes`` of them runs a scripted controller instead of the
+policy: end effector straight up at full speed, fingers fully closed, for the stage's horizon.
+Success is the stage's own goal at its target. If a scripted lift fails from a start, no policy
+can be blamed: the grasp it starts from does not hold the object. Prints one line and, with
+``--out``, writes it with the command.
+
+    python3 benchmarks/scripted_lift.py runs/bench_bowl_v3/leacl-s0 --stage lift_bowl
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from leacl.plan import instantiate, load_plan
+from leacl.spec import format_formula
+from leacl.spec.instance import Instance
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.curriculum import Curriculum
+from leacl.train.stages import stages_for
+from leacl.train.trainer import make_episode_env
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a run directory with checkpoints")
+    parser.add_argument("--stage", required=True, help="the lift subtask's name")
+    parser.add_argument("--episodes", type=int, default=30)
+    parser.add_argument("--constructed", action="store_true",
+                        help="start instead from the stage's init literals built by the "
+                             "samplers on LIBERO's initial states (a constructed hold)")
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    args = parser.parse_args()
+    plan = load_plan(args.run / "plan.yaml")
+    stages = stages_for(plan, "leacl")
+    names = [s.name for s in stages]
+    if args.stage not in names[1:]:
+        sys.exit(f"error: --stage must name a subtask after the first; the plan has {names}")
+    k = names.index(args.stage)
+    ckpt = latest_checkpoint(args.run, [])
+    if ckpt is None:
+        sys.exit(f"error: {args.run} has no complete checkpoint")
+    curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
+                            replay_fraction=0.0, start_buffer=10**6)
+    state, buffers, progress = read_checkpoint(ckpt)
+    curriculum.load_state_dict(state, buffers)
+    pool = curriculum.buffers[k - 1]
+    if not pool:
+        sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
+    stage = stages[k]
+    env = make_episode_env(str(plan.bddl_path), stage.horizon, curriculum.encoder.dim)
+    scene_env = env.env.unwrapped
+    target = instantiate(stage.subtask)
+    goal_only = Instance(goal=target.goal, start="previous")
+    rng = np.random.default_rng(0)
+    action = np.zeros(scene_env.action_space.shape, dtype=np.float32)
+    action[2], action[-1] = 1.0, 1.0  # up, fingers closed
+    lifted = 0
+    for i in range(args.episodes):
+        if args.constructed:
+            scene_env.reset(seed=i, options={"instance": replace(target, start="reset")})
+        else:
+            start = pool[int(rng.integers(len(pool)))]
+            scene_env.reset(seed=i, options={"sim_state": start, "instance": goal_only})
+        for _ in range(stage.horizon):
+            info = scene_env.step(action)[4]
+            if info["is_success"]:
+                lifted += 1
+                break
+    env.close()
+    starts = (f"holds constructed by the samplers ({', '.join(map(format_formula, target.init))})"
+              if args.constructed else f"{names[k - 1]} end states")
+    line = (f"- {args.run.name}, {args.stage}: a scripted straight-up lift reaches the goal from "
+            f"{lifted}/{args.episodes} {starts} ({lifted / args.episodes:.0%}); checkpoint "
+            f"{ckpt.name} ({progress['steps']:,} env steps)")
+    print(line)
+    if args.out is not None:
+        command = " ".join(["python3", "benchmarks/scripted_lift.py", *sys.argv[1:]])
+        with args.out.open("a", encoding="utf-8") as out:
+            out.write(f"{line} — `{command}`\n")
+
+
+if __name__ == "__main__":
+    main()
