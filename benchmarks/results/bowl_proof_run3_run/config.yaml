@@ -1,0 +1,27 @@
+plan: libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl
+out: /work/runs/bench_bowl_v3/leacl-s0
+method: leacl
+teacher: ladder-adr
+teacher_hp: {}
+steps: 2000000
+seed: 0
+envs: 8
+envs_per_worker: null
+learning_rate: 0.0002
+n_steps: 512
+batch_size: 64
+net_arch:
+- 128
+- 128
+success_threshold: 0.9
+eval_episodes: 20
+confirm_episodes: 40
+chain_episodes: 50
+eval_workers: null
+eval_every: 10000
+shaping_weight: 1.0
+replay_fraction: 0.2
+start_buffer: 2000
+checkpoint_every: 20000
+device: cpu
+torch_threads: 1
