@@ -34,16 +34,20 @@ class StageRecord:
     reason: str = ""  # "mastered" or "budget"
     eval_success: float | None = None
     recent: deque = field(default_factory=lambda: deque(maxlen=100))
+    unbuilt: int = 0
+    """Episodes whose start could not be built (run without their init literals, not
+    learned from)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "steps": self.steps, "episodes": self.episodes,
                 "successes": self.successes, "done": self.done, "reason": self.reason,
-                "eval_success": self.eval_success, "recent": list(self.recent)}
+                "eval_success": self.eval_success, "recent": list(self.recent),
+                "unbuilt": self.unbuilt}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StageRecord:
         rec = cls(data["name"], data["steps"], data["episodes"], data["successes"], data["done"],
-                  data["reason"], data["eval_success"])
+                  data["reason"], data["eval_success"], unbuilt=int(data.get("unbuilt", 0)))
         rec.recent.extend(data["recent"])
         return rec
 
@@ -129,14 +133,19 @@ class Curriculum:
         k = int(info["stage"])
         success = bool(info.get("is_success", False))
         rec = self.records[k]
-        rec.episodes += 1
         rec.steps += int(info.get("episode_steps", 0))
+        task_id = info.get("task_id")
+        teacher = self.teachers[k]
+        if not info.get("start_built", True):  # its start could not be built: not this task
+            rec.unbuilt += 1
+            if task_id is not None and teacher is not None and teacher.is_pending(task_id):
+                teacher.cancel(task_id)
+            return
+        rec.episodes += 1
         rec.successes += success
         rec.recent.append(float(success))
         if success and info.get("at_target") and "end_state" in info:
             self.add_start_state(k, info["end_state"])
-        task_id = info.get("task_id")
-        teacher = self.teachers[k]
         if task_id is not None and teacher is not None and teacher.is_pending(task_id):
             teacher.update(task_id, ret, success, value=info.get("start_value"))
 

@@ -6,12 +6,15 @@ env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon,
 final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
 success — its end state, which later stages start from. A start whose init literals cannot be
 built on its base state (a held object out of reach there) is retried on other initial states
-of the task before the error ends the run.
+of the task; if all fail, the error ends the run when this env has never built that stage's
+start (the plan asks for something the scene cannot hold), and otherwise the episode runs from
+its base state without the init literals and is marked ``start_built = False`` so the trainer
+does not learn from it (docs/training.md, "Episodes").
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import gymnasium as gym
@@ -47,6 +50,9 @@ class EpisodeEnv(gym.Wrapper):
         self._queued: EpisodeSpec | None = None
         self.current: EpisodeSpec | None = None
         self._steps = 0
+        self._built_stages: set[int] = set()
+        """Stages whose init literals this env has built at least once."""
+        self._start_built = True
 
     def queue_episode(self, spec: EpisodeSpec) -> None:
         """The episode the next reset starts (replacing any not yet started)."""
@@ -65,17 +71,27 @@ class EpisodeEnv(gym.Wrapper):
             merged["shaping"] = spec.shaping
         merged.update(options or {})
         self._steps = 0
+        self._start_built = True
         for retry in range(_RETRIES + 1):
             try:
                 obs, info = self.env.reset(seed=seed, options=merged)
                 break
             except ConstructionError:
                 # A start the samplers could not build on this base state (they roll back):
-                # draw another of the task's initial states; the last failure propagates.
-                if retry == _RETRIES:
-                    raise
-                merged.pop("sim_state", None)
-                seed = None
+                # draw another of the task's initial states.
+                if retry < _RETRIES:
+                    merged.pop("sim_state", None)
+                    seed = None
+                    continue
+                if spec.stage not in self._built_stages:
+                    raise  # never built for this stage here: the plan asks the impossible
+                # Built before, so rare: run this one from its base state without the init
+                # literals; the trainer does not learn from it (`start_built` False).
+                merged["instance"] = replace(spec.instance, init=())
+                obs, info = self.env.reset(seed=seed, options=merged)
+                self._start_built = False
+        if self._start_built:
+            self._built_stages.add(spec.stage)
         info["stage"] = spec.stage
         return obs, info
 
@@ -91,6 +107,7 @@ class EpisodeEnv(gym.Wrapper):
             info["stage"] = spec.stage
             info["episode_steps"] = self._steps
             info["at_target"] = spec.at_target
+            info["start_built"] = self._start_built
             if info.get("is_success"):
                 scene_env: Any = self.env.unwrapped
                 info["end_state"] = scene_env.get_start_state()

@@ -1,0 +1,85 @@
+"""A start the samplers cannot build: an error the first time, a skipped episode later."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from leacl.plan import builtin_plan_for, load_plan
+from leacl.sim.samplers.base import ConstructionError
+from leacl.spec import parse_formula
+from leacl.spec.instance import Instance
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EpisodeEnv, EpisodeSpec
+from leacl.train.stages import stages_for
+
+DRAWER = "libero_90/KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet.bddl"
+LITERAL = parse_formula("(Reach robot0_gripper wooden_cabinet_1_bottom_handle 0.02)")
+
+
+class FlakyStarts(gym.Env):
+    """Builds init literals only while ``buildable``; every episode succeeds at once."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (2,))
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,))
+
+    def __init__(self) -> None:
+        self.buildable = True
+        self.resets: list[tuple] = []
+
+    def reset(self, *, seed=None, options=None):
+        init = options["instance"].init
+        self.resets.append(init)
+        if init and not self.buildable:
+            raise ConstructionError("(Reach ...)", "every IK solution touches the scene")
+        return np.zeros(2, dtype=np.float32), {}
+
+    def step(self, action):
+        return np.zeros(2, dtype=np.float32), 1.0, True, False, {"is_success": True}
+
+    def get_start_state(self):
+        return np.zeros(3)
+
+
+def spec(task_id: int | None = 0) -> EpisodeSpec:
+    instance = Instance(goal=LITERAL, init=(LITERAL,), start="previous")
+    return EpisodeSpec(instance, np.zeros(2, dtype=np.float32), 10, 1, task_id)
+
+
+def test_a_start_never_built_is_an_error():
+    env = EpisodeEnv(FlakyStarts())
+    env.env.buildable = False
+    env.queue_episode(spec())
+    with pytest.raises(ConstructionError, match="touches the scene"):
+        env.reset()
+
+
+def test_a_rare_unbuildable_start_runs_without_its_literals_and_is_marked():
+    inner = FlakyStarts()
+    env = EpisodeEnv(inner)
+    env.queue_episode(spec())
+    env.reset()
+    assert env.step(np.zeros(1))[4]["start_built"] is True
+    inner.buildable = False
+    env.queue_episode(spec())
+    env.reset()
+    info = env.step(np.zeros(1))[4]
+    assert info["start_built"] is False
+    assert inner.resets[-1] == ()  # the fallback episode ran without the init literal
+    assert len(inner.resets) == 1 + 4 + 1  # first episode, four failed tries, the fallback
+
+
+def test_the_curriculum_does_not_learn_from_an_unbuilt_start():
+    stages = stages_for(load_plan(builtin_plan_for(DRAWER)), "leacl")
+    cur = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0, replay_fraction=0.0,
+                     start_buffer=4)
+    episode = cur.next_episode()
+    teacher = cur.teachers[0]
+    assert teacher is not None and teacher.is_pending(episode.task_id)
+    cur.report({"stage": 0, "task_id": episode.task_id, "is_success": True, "at_target": True,
+                "end_state": np.ones(3), "episode_steps": 7, "start_built": False}, 1.0)
+    record = cur.records[0]
+    assert record.unbuilt == 1 and record.episodes == 0 and record.steps == 7
+    assert not teacher.is_pending(episode.task_id) and teacher.n_updates == 0
+    assert len(cur.buffers[0]) == 0 and not record.recent
