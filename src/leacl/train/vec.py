@@ -45,10 +45,16 @@ class CurriculumVecEnv(VecEnvWrapper):
     def _note_start_values(self, obs: VecEnvObs, envs: np.ndarray) -> None:
         """Value estimates of the episodes starting in ``envs`` (only when a teacher needs
         them)."""
-        if self.value_fn is None or not len(envs) or not self.curriculum.needs_value:
+        if not self._values_noted or not len(envs):
             return
-        assert isinstance(obs, np.ndarray)
+        assert self.value_fn is not None and isinstance(obs, np.ndarray)
         self._start_values[envs] = self.value_fn(obs[envs])
+
+    @property
+    def _values_noted(self) -> bool:
+        """Whether start values are computed and reported (a teacher needs them and the
+        trainer gave ``value_fn``); otherwise no report carries ``start_value``."""
+        return self.value_fn is not None and self.curriculum.needs_value
 
     def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, dones, infos = self.venv.step_wait()
@@ -56,7 +62,8 @@ class CurriculumVecEnv(VecEnvWrapper):
         done = np.flatnonzero(dones)
         for i in done:
             info = infos[i]
-            info["start_value"] = float(self._start_values[i])
+            if self._values_noted:
+                info["start_value"] = float(self._start_values[i])
             self.curriculum.report(info, float(self._returns[i]))
             self.episode_lengths.append(int(info.get("episode_steps", 0)))
             info.pop("end_state", None)  # large and only the curriculum needs it

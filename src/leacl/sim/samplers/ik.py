@@ -77,9 +77,9 @@ class ArmIK:
 
 def orientation_error(rot: np.ndarray, goal_rot: np.ndarray) -> np.ndarray:
     """The rotation error ½ Σᵢ rot[:, i] × goal_rot[:, i] (the axis times the sine of the angle
-    that takes ``rot`` to ``goal_rot``, for small angles), as the vee of the skew part of
-    goal_rot · rotᵀ: one 3×3 product instead of three ``np.cross`` calls, which cost ~14 % of
-    a worker's time when carry starts are built (py-spy, task 2's run 3)."""
+    that takes ``rot`` to ``goal_rot``), computed as the vee of the skew part of
+    goal_rot · rotᵀ (one 3×3 product, not three ``np.cross`` calls: this runs in every IK
+    iteration of every constructed start)."""
     a = goal_rot @ rot.T
     return 0.5 * np.array([a[2, 1] - a[1, 2], a[0, 2] - a[2, 0], a[1, 0] - a[0, 1]])
 
