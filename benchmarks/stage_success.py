@@ -1,0 +1,64 @@
+"""Each subtask of a run alone at its target, with the policy of the run's newest checkpoint.
+
+Subtask k starts as in training (from the checkpoint's start-state buffer of subtask k-1 when
+it starts `previous`) and runs the deterministic policy for ``--episodes`` held-out episodes
+(the trainer's own completion check, `train.callbacks.stage_success`, episode i reset with
+seed ``--seed`` + i). Shows whether subtasks declared mastered earlier still hold at the end.
+
+    python3 benchmarks/stage_success.py runs/bench_bowl_v2/leacl-s0 --episodes 40
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from stable_baselines3 import PPO
+
+from leacl.plan import load_plan
+from leacl.train.callbacks import stage_success
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.config import TrainConfig
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_pool import EpisodePool
+from leacl.train.stages import stages_for
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a run directory with checkpoints")
+    parser.add_argument("--episodes", type=int, default=40)
+    parser.add_argument("--seed", type=int, default=777)
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    args = parser.parse_args()
+    ckpt = latest_checkpoint(args.run, [])
+    if ckpt is None:
+        sys.exit(f"error: {args.run} has no complete checkpoint")
+    config = TrainConfig.load(args.run / "config.yaml")
+    plan = load_plan(args.run / "plan.yaml")
+    stages = stages_for(plan, config.method)
+    curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
+                            seed=0, replay_fraction=0.0, start_buffer=config.start_buffer)
+    state, buffers, progress = read_checkpoint(ckpt)
+    curriculum.load_state_dict(state, buffers)
+    model = PPO.load(ckpt / "model.zip", device="cpu")
+    env_args = (str(plan.bddl_path), max(s.horizon for s in stages), curriculum.encoder.dim)
+    pool = EpisodePool(2)
+    try:
+        rates = [stage_success(model, pool, env_args, curriculum, k, args.episodes, args.seed)
+                 for k in range(len(stages))]
+    finally:
+        pool.close()
+    line = (f"- {args.run}, checkpoint {ckpt.name} ({progress['steps']:,} env steps), "
+            f"{args.episodes} episodes each: "
+            + ", ".join(f"{s.name} {r:.3f}" for s, r in zip(stages, rates, strict=True)))
+    print(line)
+    if args.out is not None:
+        command = " ".join(["python3", "benchmarks/stage_success.py", *sys.argv[1:]])
+        with args.out.open("a", encoding="utf-8") as out:
+            out.write(f"{line} — `{command}`\n")
+
+
+if __name__ == "__main__":
+    main()
