@@ -102,3 +102,67 @@ def test_no_skip_past_a_subtask_whose_effect_the_next_one_needs():
     ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, codes, 20,
                          starts=starts)
     assert ep.switch_steps == [9, 9] and ep.reached == 2
+
+
+CODES3 = [*CODES, np.array([1, 1], np.float32)]
+# reach holds from step 2; the grasp holds on steps 4-7 (then the object slips) and again from
+# step 20; the lift's start condition is the grasp; the lift succeeds from step 25.
+REACH, LIFT = (lambda t: t >= 2), (lambda t: t >= 25)
+
+
+def grasped(t):
+    return 4 <= t <= 7 or t >= 20
+
+
+def test_a_lost_start_condition_hands_back_to_the_earlier_subtask():
+    env = CountingEnv(target_at=None, horizon=30)
+    seen = []
+
+    def policy(obs):
+        seen.append(obs[1:3].copy())
+        return np.zeros(7)
+
+    starts = [lambda t: True, lambda t: True, grasped]
+    ep = chained_episode(env, policy, np.array([0, 1, 0], np.float32), [REACH, grasped, LIFT],
+                         CODES3, 30, starts=starts, recover_after=3)
+    # Lost on steps 8, 9, 10: back to the grasp after step 10, forward again at step 20.
+    assert ep.recoveries == 1 and ep.reached == 3
+    assert ep.switch_steps == [2, 4, 20, 25]
+    assert all((c == CODES3[2]).all() for c in seen[4:10])   # steps 5..10: lift
+    assert all((c == CODES3[1]).all() for c in seen[10:20])  # steps 11..20: grasp again
+    assert (seen[20] == CODES3[2]).all()
+
+
+def test_without_recovery_the_chain_stays_on_the_subtask_that_lost_its_start():
+    env = CountingEnv(target_at=None, horizon=30)
+    seen = []
+
+    def policy(obs):
+        seen.append(obs[1:3].copy())
+        return np.zeros(7)
+
+    starts = [lambda t: True, lambda t: True, grasped]
+    ep = chained_episode(env, policy, np.array([0, 1, 0], np.float32), [REACH, grasped, LIFT],
+                         CODES3, 30, starts=starts)
+    assert ep.recoveries == 0 and ep.switch_steps == [2, 4, 25]
+    assert all((c == CODES3[2]).all() for c in seen[4:25])
+
+
+def test_no_recovery_to_a_subtask_that_cannot_start_or_is_already_done():
+    # The grasp's own start condition fails and the reach's goal still holds: nowhere to go.
+    env = CountingEnv(target_at=None, horizon=30)
+    starts = [lambda t: True, lambda t: t < 4, grasped]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32),
+                         [REACH, grasped, LIFT], CODES3, 30, starts=starts, recover_after=3)
+    assert ep.recoveries == 0 and ep.switch_steps == [2, 4, 25]
+
+
+def test_a_release_that_ends_the_episode_within_the_patience_is_not_undone():
+    # The last subtask opens the hand at step 8 (its start condition is lost) and the target
+    # holds at step 11, before 5 steps of loss have passed.
+    env = CountingEnv(target_at=11, horizon=30)
+    starts = [lambda t: True, lambda t: True, grasped]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32),
+                         [REACH, grasped, lambda t: False], CODES3, 30, starts=starts,
+                         recover_after=5)
+    assert ep.success and ep.steps == 11 and ep.recoveries == 0

@@ -132,6 +132,7 @@ def test_6_evaluate_never_replaces_a_result_unless_forced(finished_run, tmp_path
     (["--episodes", "0"], "episodes must be >= 1"),
     (["--episodes", "-1"], "episodes must be >= 1"),
     (["--episodes", "2", "--video", "3"], "video must be between 0"),
+    (["--episodes", "2", "--recover-after", "-1"], "recover_after must be >= 0"),
 ])
 def test_6_evaluate_refuses_bad_counts_before_running(finished_run, args, message):
     proc = _leacl("evaluate", str(finished_run), *args)

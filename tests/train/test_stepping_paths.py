@@ -95,17 +95,19 @@ def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
     try:
         with fast_distributions():
             sequential = list(evaluator.episodes(greedy_policy(model), 5, seed=3,
-                                                 exact_starts=False))
+                                                 exact_starts=False, recover_after=3))
     finally:
         evaluator.close()
     pool = EpisodePool(2)
     try:
         pooled = pool.chained_episodes(model.policy, (plan, stages, encoder), 5, 3,
-                                       exact_starts=False)
+                                       exact_starts=False, recover_after=3)
     finally:
         pool.close()
-    as_tuples = [(e.success, e.steps, e.reached, e.switch_steps) for e in sequential]
-    assert [(e.success, e.steps, e.reached, e.switch_steps) for e in pooled] == as_tuples
+    as_tuples = [(e.success, e.steps, e.reached, e.switch_steps, e.recoveries)
+                 for e in sequential]
+    assert [(e.success, e.steps, e.reached, e.switch_steps, e.recoveries)
+            for e in pooled] == as_tuples
 
 
 def test_pooled_stage_check_equals_running_it_in_process(easy_plan):

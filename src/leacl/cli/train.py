@@ -88,12 +88,17 @@ def evaluate(
     out: Path = typer.Option(None, "--out", help="Where eval_seed<S>_n<N>.json and videos/ go "
                              "(default: the run directory)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing result there."),
+    recover_after: int = typer.Option(None, "--recover-after", help="Steps a subtask's start "
+                                      "condition must stay lost before the chain goes back to an "
+                                      "earlier subtask, e.g. 10; 0 never goes back (default: the "
+                                      "run's chain_recover_after)."),
 ) -> None:
     """Run the target task with subtask chaining; report success (95% CI) and reach rates."""
     from leacl.train.evaluate import evaluate_run
 
     with user_errors():
-        result = evaluate_run(run_dir, episodes, seed=seed, video=video, out=out, force=force)
+        result = evaluate_run(run_dir, episodes, seed=seed, video=video, out=out, force=force,
+                              recover_after=recover_after)
     if as_json:
         typer.echo(json.dumps(result.as_dict(), indent=2))
         return
@@ -159,6 +164,7 @@ def _print_eval(result: Any) -> None:
     lo, hi = result.ci95
     console.print(f"chained success: [bold]{result.success_rate:.1%}[/bold] "
                   f"({result.successes}/{result.episodes}, 95% CI {lo:.1%}-{hi:.1%}), "
-                  f"mean steps {result.mean_steps:.0f}")
+                  f"mean steps {result.mean_steps:.0f}, recoveries per episode "
+                  f"{result.mean_recoveries:.2f} (after {result.recover_after} steps lost)")
     for name, rate in zip(result.stage_names, result.stage_reach_rate, strict=True):
         console.print(f"  reached {name}: {rate:.1%}")

@@ -136,7 +136,8 @@ class CurriculumCallback(BaseCallback):
             return True
         episodes = self._pool.chained_episodes(
             self.model.policy, self._chain_args, self.config.chain_episodes,
-            self.config.seed + 20_000 + self.num_timesteps, exact_starts=False)
+            self.config.seed + 20_000 + self.num_timesteps, exact_starts=False,
+            recover_after=self.config.chain_recover_after)
         rate = sum(e.success for e in episodes) / self.config.chain_episodes
         self.logger.record("eval/chained_success", rate)
         self.history[-1]["eval/chained_success"] = rate

@@ -2,7 +2,9 @@
 
 The policy is conditioned on subtask 1 at its target parameters; the step subtask k's goal
 holds it switches to k+1; an episode succeeds when the target's LIBERO goal holds within the
-total horizon (the plan's summed subtask horizons). Used by the final evaluation
+total horizon (the plan's summed subtask horizons). With recovery on, a subtask whose start
+condition is lost (the object slipped out of the hand) hands back to the latest earlier subtask
+that can start again (docs/training.md, "Chained execution"). Used by the final evaluation
 (`evaluate.py`) and by the trainer's check that the chain works before it stops early.
 """
 
@@ -35,15 +37,17 @@ def greedy_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
 class ChainedEpisode:
     success: bool
     steps: int
-    reached: int  # subtasks whose goal was reached, in order
-    switch_steps: list[int]  # env step after which each reached subtask's goal held
+    reached: int  # the furthest subtask count whose goals were reached, in order
+    switch_steps: list[int]  # env step of each forward switch (again after a recovery)
     frames: list[np.ndarray]
+    recoveries: int = 0  # times the chain went back to an earlier subtask
 
 
 def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray,
                     goals: Sequence[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
                     *, record: bool = False,
-                    starts: Sequence[Callable[[Any], bool]] | None = None) -> ChainedEpisode:
+                    starts: Sequence[Callable[[Any], bool]] | None = None,
+                    recover_after: int = 0) -> ChainedEpisode:
     """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
 
     `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
@@ -54,14 +58,30 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
     start) and what the subtask after j needs at its start holds too (`starts[j + 1]`: its
     init literals at the target; the end of the plan needs nothing), the subtasks up to j count
     as passed and the chain goes on after j. Without `starts`, no subtask is skipped.
+
+    Recovery (`recover_after` > 0, needs `starts`): when subtask k > 0's start condition
+    (`starts[k]`) has failed for `recover_after` consecutive steps, the chain goes back to the
+    latest earlier subtask j whose start condition holds and whose goal does not (the bowl
+    slipped back onto the microwave: grasp again); with no such j it stays at k. The patience
+    must outlast a release the subtask makes itself (the object falls onto its target and the
+    episode ends): 10 steps (0.5 s at 20 Hz) do for the team plans.
     """
-    k, frames, switches, t = 0, [], [], 0
+    k, frames, switches, t, furthest, recoveries, lost = 0, [], [], 0, 0, 0, 0
     held_at_start = [goal(env.scene.data) for goal in goals]
 
     def can_skip_to(j: int) -> bool:
         if starts is None or held_at_start[j] or not goals[j](env.scene.data):
             return False
         return j + 1 == len(goals) or starts[j + 1](env.scene.data)
+
+    def condition_on(j: int) -> None:
+        env.set_goal_encoding(codes[j])
+        obs[env.layout["goal"]] = codes[j]
+
+    def recovery_target() -> int | None:
+        return next((j for j in range(k - 1, -1, -1)
+                     if starts is not None and starts[j](env.scene.data)
+                     and not goals[j](env.scene.data)), None)
 
     for t in range(1, horizon + 1):
         obs, _, terminated, truncated, _ = env.step(policy(obs))
@@ -70,16 +90,22 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
         ahead = next((j for j in range(len(goals) - 1, k, -1) if can_skip_to(j)), None)
         if ahead is not None:
             switches += [t] * (ahead - k)
-            k = ahead
+            k, lost = ahead, 0
         while k < len(goals) and goals[k](env.scene.data):
             switches.append(t)
-            k += 1
+            k, lost = k + 1, 0
             if k < len(goals):
-                env.set_goal_encoding(codes[k])
-                obs[env.layout["goal"]] = codes[k]
+                condition_on(k)
+        furthest = max(furthest, k)
         if terminated or truncated:
-            return ChainedEpisode(bool(terminated), t, k, switches, frames)
-    return ChainedEpisode(False, t, k, switches, frames)
+            return ChainedEpisode(bool(terminated), t, furthest, switches, frames, recoveries)
+        if recover_after and starts is not None and 0 < k < len(goals):
+            lost = 0 if starts[k](env.scene.data) else lost + 1
+            back = recovery_target() if lost >= recover_after else None
+            if back is not None:
+                k, lost, recoveries = back, 0, recoveries + 1
+                condition_on(k)
+    return ChainedEpisode(False, t, furthest, switches, frames, recoveries)
 
 
 class ChainedEvaluator:
@@ -112,11 +138,13 @@ class ChainedEvaluator:
 
     def episodes(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
                  record: int = 0, exact_starts: bool = True,
-                 only: Collection[int] | None = None) -> Iterator[ChainedEpisode]:
+                 only: Collection[int] | None = None,
+                 recover_after: int = 0) -> Iterator[ChainedEpisode]:
         """``n`` chained episodes, the first ``record`` with frames. Arm noise comes from one
         generator seeded with ``seed``, drawn episode after episode (so a given seed always
         gives the same starts). ``only``: run just these episode indices (the noise stream is
-        still drawn for the others, so episode ``e`` is the same in any subset)."""
+        still drawn for the others, so episode ``e`` is the same in any subset).
+        ``recover_after``: as `chained_episode` (0: the chain never goes back)."""
         from leacl.sim import state
 
         env, rng = self.env, np.random.default_rng(seed)
@@ -136,14 +164,14 @@ class ChainedEvaluator:
                 state.commit(env.scene)
                 obs = env._observe()
             yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,
-                                  starts=self.starts,
-                                  record=e < record)
+                                  starts=self.starts, record=e < record,
+                                  recover_after=recover_after)
 
     def success_rate(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
-                     exact_starts: bool = True) -> float:
+                     exact_starts: bool = True, recover_after: int = 0) -> float:
         """Share of ``n`` chained episodes that reach the target goal."""
-        return sum(ep.success for ep in self.episodes(policy, n, seed,
-                                                      exact_starts=exact_starts)) / n
+        return sum(ep.success for ep in self.episodes(
+            policy, n, seed, exact_starts=exact_starts, recover_after=recover_after)) / n
 
     def close(self) -> None:
         self.env.close()

@@ -54,6 +54,11 @@ class TrainConfig:
     """Held-out chained episodes that must reach `success_threshold` before the last subtask
     may end training early (checked only once that subtask's own check passes; 50 so that a
     chain at 80 % passes by luck in < 5 % of checks)."""
+    chain_recover_after: int = 0
+    """Chained episodes (the trainer's chain check, `leacl evaluate`): steps a subtask's start
+    condition must stay lost before the chain returns to the latest earlier subtask that can
+    start again; 0: never return, the paper's chaining (docs/training.md, "Chained
+    evaluation")."""
     eval_workers: int | None = None
     """Processes that run held-out episodes in parallel (None: one per CPU core)."""
     eval_every: int = 10_000
@@ -84,8 +89,9 @@ class TrainConfig:
                      "eval_every", "checkpoint_every", "start_buffer"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if int(self.confirm_episodes) < 0:
-            raise ValueError(f"confirm_episodes must be >= 0, got {self.confirm_episodes}")
+        for name in ("confirm_episodes", "chain_recover_after"):
+            if int(getattr(self, name)) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         for name in ("envs_per_worker", "eval_workers"):
             value = getattr(self, name)
             if value is not None and int(value) < 1:

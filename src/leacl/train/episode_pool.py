@@ -69,7 +69,8 @@ def _stage_chunk(env_args: tuple[str, int, int], policy_bytes: bytes,
 
 
 def _chain_chunk(evaluator_args: bytes, policy_bytes: bytes, n: int, seed: int,
-                 exact_starts: bool, only: list[int]) -> list[ChainedEpisode]:
+                 exact_starts: bool, only: list[int], recover_after: int
+                 ) -> list[ChainedEpisode]:
     """Chained episodes ``only`` of the ``n``-episode run with ``seed``."""
     from leacl.train.chain import ChainedEvaluator
     from leacl.train.ppo import fast_distributions
@@ -80,7 +81,8 @@ def _chain_chunk(evaluator_args: bytes, policy_bytes: bytes, n: int, seed: int,
         _BUILT[key] = ChainedEvaluator(plan, stages, encoder)
     evaluator, act = _BUILT[key], _policy(policy_bytes)
     with fast_distributions():
-        return list(evaluator.episodes(act, n, seed, exact_starts=exact_starts, only=only))
+        return list(evaluator.episodes(act, n, seed, exact_starts=exact_starts, only=only,
+                                       recover_after=recover_after))
 
 
 def _chunks(n: int, parts: int) -> list[list[int]]:
@@ -118,12 +120,13 @@ class EpisodePool:
                                                    [items[i] for i in part]))
 
     def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any], n: int,
-                         seed: int, *, exact_starts: bool = True) -> list[ChainedEpisode]:
+                         seed: int, *, exact_starts: bool = True,
+                         recover_after: int = 0) -> list[ChainedEpisode]:
         """The ``n`` chained episodes of ``ChainedEvaluator(*evaluator_args).episodes(...)``,
         in episode order (no frames)."""
         blob, args = pickle.dumps(policy), pickle.dumps(evaluator_args)
         return self._map(n, lambda part: (_chain_chunk, args, blob, n, seed, exact_starts,
-                                          part))
+                                          part, recover_after))
 
     def _map(self, n: int, call_for: Callable[[list[int]], tuple[Any, ...]]) -> list[Any]:
         """Items ``0..n-1`` dealt over the workers; ``call_for(part)`` is ``(fn, *args)`` whose

@@ -4,7 +4,9 @@ Episodes start from LIBERO's own initial states of the target task (in file orde
 file's states, from a file state with seeded noise on the arm joints (±0.02 rad), so every
 episode is a distinct, reproducible start. The policy is conditioned on subtask 1 at its target
 parameters; the step subtask k's goal holds it switches to k+1; an episode succeeds when the
-target's LIBERO goal holds within the total horizon (the plan's summed subtask horizons).
+target's LIBERO goal holds within the total horizon (the plan's summed subtask horizons). A
+subtask whose start condition stays lost hands back to an earlier one (the run's
+`chain_recover_after`, overridable here; `chain.py`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ class EvalResult:
     mean_steps: float
     seed: int
     run_dir: str
+    recover_after: int = 0
+    mean_recoveries: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -65,9 +69,10 @@ def find_model(run_dir: Path) -> Path:
 
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
                  write: bool = True, out: str | Path | None = None, force: bool = False,
-                 workers: int | None = None) -> EvalResult:
+                 workers: int | None = None, recover_after: int | None = None) -> EvalResult:
     """Evaluate a run directory's policy on chained episodes of its target task, in
     ``workers`` processes (default one per CPU core; the result does not depend on it).
+    ``recover_after``: as `chained_episode` (None: the run's `chain_recover_after`).
 
     With ``write``, ``eval_seed<S>_n<N>.json`` (and ``videos/``) go to ``out`` (default: the run
     directory); an existing result there is replaced only with ``force``. Bad arguments and an
@@ -75,6 +80,8 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     run_dir = Path(run_dir)
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if recover_after is not None and recover_after < 0:
+        raise ValueError(f"recover_after must be >= 0, got {recover_after}")
     if not 0 <= video <= episodes:
         raise ValueError(f"video must be between 0 and the number of episodes ({episodes}), "
                          f"got {video}")
@@ -92,36 +99,41 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
     model = load_ppo(find_model(run_dir), None, "cpu")
-    successes, steps_total = 0, 0
+    recover = config.chain_recover_after if recover_after is None else recover_after
+    successes, steps_total, recoveries = 0, 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
-    for e, episode in enumerate(_episodes(model, plan, stages, episodes, seed, video, workers)):
+    for e, episode in enumerate(_episodes(model, plan, stages, episodes, seed, video, workers,
+                                          recover)):
         reached[: episode.reached] += 1
         successes += episode.success
         steps_total += episode.steps
+        recoveries += episode.recoveries
         if episode.frames:
             _write_video(dest / "videos" / f"episode_{e:03d}.mp4", episode.frames)
     result = EvalResult(episodes, successes, successes / episodes,
                         wilson_interval(successes, episodes), [s.name for s in stages],
-                        (reached / episodes).tolist(), steps_total / episodes, seed, str(run_dir))
+                        (reached / episodes).tolist(), steps_total / episodes, seed, str(run_dir),
+                        recover, recoveries / episodes)
     if write:
         atomic_write_text(target, json.dumps(result.as_dict(), indent=2))
     return result
 
 
 def _episodes(model: Any, plan: Any, stages: list[Any], n: int, seed: int, video: int,
-              workers: int | None) -> list[ChainedEpisode]:
+              workers: int | None, recover_after: int) -> list[ChainedEpisode]:
     """The run's chained episodes: in this process when recording video, else in a pool."""
     with fast_distributions():
         if video:
             evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), render=True)
             try:
-                return list(evaluator.episodes(greedy_policy(model), n, seed, record=video))
+                return list(evaluator.episodes(greedy_policy(model), n, seed, record=video,
+                                               recover_after=recover_after))
             finally:
                 evaluator.close()
         pool = EpisodePool(workers or cpu_cores())
         try:
             return pool.chained_episodes(model.policy, (plan, stages, GoalEncoder(stages)), n,
-                                         seed)
+                                         seed, recover_after=recover_after)
         finally:
             pool.close()
 
