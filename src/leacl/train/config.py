@@ -67,6 +67,10 @@ class TrainConfig:
     """league only: weight w of the shaping term, reward = success + w·(γ·φ(s') − φ(s))."""
     replay_fraction: float = 0.1
     """Share of resets that replay an earlier subtask at its target, against forgetting."""
+    handoff_weight: float = 0.0
+    """w: a replayed success of subtask k (once k+1 trains) earns w times the critic's value of
+    its end state as a start of subtask k+1, clipped to [0, 1] (0: success reward only;
+    docs/training.md, "Hand-off value")."""
     start_buffer: int = 2_000
     """End states kept per subtask to start the next subtask from."""
     checkpoint_every: int = 20_000
@@ -96,6 +100,8 @@ class TrainConfig:
             value = getattr(self, name)
             if value is not None and int(value) < 1:
                 raise ValueError(f"{name} must be >= 1 or null, got {value}")
+        if not self.handoff_weight >= 0.0:
+            raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:
             raise ValueError(f"replay_fraction must be in [0, 1), got {self.replay_fraction}")
         if not 0.0 < self.success_threshold <= 1.0:

@@ -120,7 +120,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     bddl, horizon = str(plan.bddl_path), max(s.horizon for s in stages)
     goal_dim = curriculum.encoder.dim
     venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker))
-    cvenv = CurriculumVecEnv(venv, curriculum)
+    cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
         model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
     else:
