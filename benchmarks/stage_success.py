@@ -43,7 +43,8 @@ def main() -> None:
     state, buffers, progress = read_checkpoint(ckpt)
     curriculum.load_state_dict(state, buffers)
     model = PPO.load(ckpt / "model.zip", device="cpu")
-    env_args = (str(plan.bddl_path), max(s.horizon for s in stages), curriculum.encoder.dim)
+    env_args = (str(plan.bddl_path), max(s.horizon for s in stages), curriculum.encoder.dim,
+                plan.grasp_rule)
     pool = EpisodePool(2)
     try:
         rates = [stage_success(model, pool, env_args, curriculum, k, args.episodes, args.seed)

@@ -34,7 +34,7 @@ def test_every_subtask_start_builds_at_both_ends_of_its_ladder(task):
     from leacl.sim.env import LiberoEnv
 
     plan = load_plan(resolve_plan(BENCHMARK_SCENES[task]))
-    env = LiberoEnv(BENCHMARK_SCENES[task])
+    env = LiberoEnv(BENCHMARK_SCENES[task], grasp_rule=plan.grasp_rule)
     try:
         for sub in plan.subtasks:
             rungs = [sub.spec.ladder[0], sub.spec.ladder[-1]] if sub.spec.ladder else [{}]

@@ -125,3 +125,13 @@ def test_unreadable_yaml(tmp_path):
     path.write_text("version: [1\n")
     with pytest.raises(PlanError, match="cannot read YAML"):
         load_plan(path)
+
+
+def test_the_grasp_rule_defaults_to_contact_round_trips_and_is_checked(drawer_data, tmp_path):
+    assert plan_from_dict(drawer_data).grasp_rule == "contact"
+    assert "grasp" not in yaml.safe_load(dump_plan(plan_from_dict(drawer_data)))
+    pinch = plan_from_dict({**drawer_data, "grasp": "pinch"})
+    assert pinch.grasp_rule == "pinch"
+    assert load_plan(save_plan(pinch, tmp_path / "plan.yaml")).grasp_rule == "pinch"
+    (problem,) = problems_of({**drawer_data, "grasp": "squeeze"})
+    assert problem.startswith("grasp") and "'contact' or 'pinch'" in problem, problem

@@ -89,6 +89,23 @@ def test_a_constructed_grasp_is_a_physical_hold(scenes, key, obj, shape) -> None
     assert not holds(scene, f"(Lift {obj})")
 
 
+@pytest.mark.parametrize(("key", "obj", "shape"), SHAPES, ids=[s[2] for s in SHAPES])
+def test_constructed_holds_are_pinches(key, obj, shape) -> None:
+    """Under the `pinch` grasp rule the samplers build, verify and keep the same holds."""
+    scene = Scene.build(key)
+    try:
+        scene.grasp_rule = "pinch"
+        state.soft_reset(scene, load_init_states(key)[0])
+        state.settle(scene)
+        realize(scene, [parse_formula(f"(Lift {obj})")[0]], np.random.default_rng(0))
+        assert sampler_for(scene).resolver.grasp_rule == "pinch"
+        assert holds(scene, f"(Lift {obj})"), f"{shape}: the built hold is not a pinch"
+        steps(scene, 8, dz=0.5, grip=1.0)
+        assert holds(scene, f"(Lift {obj})"), f"{shape}: the pinch did not survive a lift"
+    finally:
+        scene.close()
+
+
 @pytest.mark.parametrize("literal", ["(Grasp moka_pot_1_handle_region)",
                                      "(Grasp moka_pot_1)"])
 def test_grasp_by_a_named_site_or_the_object(scenes, literal) -> None:

@@ -23,7 +23,7 @@ import pytest
 
 from leacl.libero_setup import bddl_root, prepare_libero
 from leacl.sim import geometry
-from leacl.sim.names import TABLE_TOP_Z
+from leacl.sim.names import TABLE_TOP_Z, NameResolver
 from leacl.sim.predicates import _BUILDERS, CompiledFormula, compile_formula
 from leacl.sim.robot import ARM_JOINTS, PANDA_INIT_QPOS
 from leacl.spec.diagnostics import SpecError
@@ -70,10 +70,11 @@ class Ctx:
     def libero(self) -> Any:
         return self.env.env
 
-    def compile(self, text: str) -> CompiledFormula:
+    def compile(self, text: str, grasp_rule: str = "contact") -> CompiledFormula:
         formula, diagnostics = parse_formula(text)
         assert formula is not None, diagnostics
-        return compile_formula(formula, self.model, self.spec)
+        resolver = NameResolver(self.model, self.spec, grasp_rule=grasp_rule)
+        return compile_formula(formula, self.model, self.spec, resolver=resolver)
 
 
 def _build(key: str) -> Ctx:
@@ -365,6 +366,43 @@ def test_grasp_matches_robosuite_check_grasp(scenes: dict[str, Ctx]) -> None:
         assert grasp(d) == grasped  # the grip site is inside the bottle's box here
         seen[grasped] += 1
     assert min(seen) > 10, seen
+
+
+def test_a_pinch_is_a_touch_that_presses_the_object_between_the_pads(
+        scenes: dict[str, Ctx]) -> None:
+    ctx = scene(scenes, "ketchup")
+    m, d = ctx.model, ctx.data
+    touch, pinch = ctx.compile("(Grasp ketchup_1)"), ctx.compile("(Grasp ketchup_1)", "pinch")
+    rng = np.random.default_rng(4)
+    adr = ctx.objects["ketchup_1"]
+    touches = pinches = 0
+    for _ in range(100):  # the bottle between the open fingers, as in the robosuite test
+        sample_state(ctx, rng)
+        d.qpos[adr:adr + 3] = d.site_xpos[ctx.eef_site] + rng.normal(0.0, 0.005, 3)
+        width = rng.uniform(0.0, 0.04)
+        d.qpos[ctx.finger_adr[0]], d.qpos[ctx.finger_adr[1]] = width, -width
+        mujoco.mj_forward(m, d)
+        assert touch(d) or not pinch(d)  # every pinch is a touch
+        touches, pinches = touches + touch(d), pinches + pinch(d)
+    assert touches > pinches > 10, (touches, pinches)  # some touches are not pinches
+
+    # Fingertips resting on a plate from above: both pads touch it, neither presses it toward
+    # the other pad.
+    ctx = scene(scenes, "bowl")
+    m, d = ctx.model, ctx.data
+    touch, pinch = ctx.compile("(Grasp plate_1)"), ctx.compile("(Grasp plate_1)", "pinch")
+    adr = ctx.objects["plate_1"]
+    d.qpos[:] = ctx.base_qpos
+    d.qpos[ctx.arm_adr] = PANDA_INIT_QPOS  # hand pointing down
+    d.qpos[ctx.finger_adr[0]], d.qpos[ctx.finger_adr[1]] = 0.04, -0.04
+    mujoco.mj_forward(m, d)
+    above = d.site_xpos[ctx.eef_site].copy()
+    for drop in np.arange(0.1, 0.0, -0.002):  # raise the plate until the pads first touch it
+        d.qpos[adr:adr + 3], d.qpos[adr + 3:adr + 7] = above - [0.0, 0.0, drop], [1, 0, 0, 0]
+        mujoco.mj_forward(m, d)
+        if touch(d):
+            break
+    assert touch(d) and not pinch(d)
 
 
 # --- LIBERO+ semantics on constructed states ----------------------------------------------

@@ -113,7 +113,7 @@ def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
 def test_pooled_stage_check_equals_running_it_in_process(easy_plan):
     """Episode i resets with seed + i in both; successes and the start states they add match."""
     plan, stages, encoder, model = _random_policy(easy_plan)
-    args = (str(plan.bddl_path), stages[0].horizon, encoder.dim)
+    args = (str(plan.bddl_path), stages[0].horizon, encoder.dim, plan.grasp_rule)
 
     def curriculum() -> Curriculum:
         return Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,

@@ -74,6 +74,11 @@ class Plan:
     def total_horizon(self) -> int:
         return sum(s.spec.horizon for s in self.subtasks)
 
+    @property
+    def grasp_rule(self) -> str:
+        """What "x is grasped" means in this plan's subtasks (`LiberoEnv(grasp_rule=...)`)."""
+        return self.spec.grasp
+
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:
     """The concrete instance for `params` (default: the target rung)."""
@@ -254,9 +259,12 @@ def _pydantic_problem(error: Mapping[str, Any]) -> str:
 
 
 def dump_plan(plan: Plan | PlanSpec) -> str:
-    """The plan as YAML text, keys in schema order (stable, so plans diff cleanly)."""
+    """The plan as YAML text, keys in schema order (stable, so plans diff cleanly); every key
+    is written except `grasp` at its default (`contact`)."""
     spec = plan.spec if isinstance(plan, Plan) else plan
     data = spec.model_dump(mode="json", exclude_defaults=False)
+    if data["grasp"] == "contact":
+        del data["grasp"]
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
 
 

@@ -54,4 +54,8 @@ class PlanSpec(_Strict):
     version: int
     author: str = "team"
     target: TargetSpec
+    grasp: Literal["contact", "pinch"] = Field(
+        default="contact", description="what 'x is grasped' means in this plan's goals and init "
+        "literals: contact (both finger pads touch x, LIBERO+) or pinch (each pad also presses "
+        "x toward the other; docs/task-language.md, 'Grasped')")
     subtasks: list[SubtaskSpec] = Field(min_length=1)

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from leacl.sim import register_envs, state
+from leacl.sim.names import GRASP_RULES
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
 from leacl.sim.shaping import GAMMA
@@ -52,6 +53,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         states leave objects floating, or sunk into a table and launched, and stock
         evaluations step dummy actions before the policy starts for that reason.
     :param render_mode: ``None`` or ``"rgb_array"`` (offscreen, see :mod:`leacl.sim.render`).
+    :param grasp_rule: what "x is grasped" means in goals and init literals: ``"contact"``
+        (LIBERO+) or ``"pinch"`` (:data:`~leacl.sim.names.GRASP_RULES`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -68,12 +71,16 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (256, 256),
         camera: str = "agentview",
+        grasp_rule: str = "contact",
     ):
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if grasp_rule not in GRASP_RULES:
+            raise ValueError(f"grasp_rule must be one of {GRASP_RULES}, got {grasp_rule!r}")
         self.scene = Scene.build(bddl)
+        self.scene.grasp_rule = grasp_rule
         self.horizon = horizon
         self.render_mode = render_mode
         self._render_size = render_size

@@ -87,6 +87,27 @@ def any_contact(pairs: np.ndarray, codes: np.ndarray) -> bool:
     return bool(_PAIR_HIT[codes[pairs].view(np.uint16)].any())
 
 
+def pinches(data: mujoco.MjData, pairs: np.ndarray, left_pad: int, right_pad: int,
+            target: np.ndarray, min_cos: float) -> bool:
+    """Whether each finger pad presses a geom of mask `target` toward the other pad: some
+    contact of the pad with `target` has its normal, oriented pad → target, within
+    arccos(`min_cos`) of the line from this pad to the other one. `pairs` is
+    `contact_pairs(data)`; MuJoCo's contact normal (first row of `contact.frame`) points from
+    geom 1 to geom 2."""
+    axis = data.geom_xpos[right_pad] - data.geom_xpos[left_pad]
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        return False
+    normals = data.contact.frame[: len(pairs), :3]
+    for pad, toward in ((left_pad, axis / length), (right_pad, -axis / length)):
+        as_first = (pairs[:, 0] == pad) & target[pairs[:, 1]]
+        as_second = (pairs[:, 1] == pad) & target[pairs[:, 0]]
+        if not ((normals[as_first] @ toward >= min_cos).any()
+                or (normals[as_second] @ toward <= -min_cos).any()):
+            return False
+    return True
+
+
 def codes_except(mask: np.ndarray, allowed: np.ndarray) -> np.ndarray:
     """Codes for "a geom of `mask` touches a geom outside `allowed`" (LIBERO+'s "touches
     something other than the gripper"); a contact between two geoms of `mask` counts, as in

@@ -101,16 +101,27 @@ class JointRule:
         return f * self.active_inner + (1.0 - f) * self.rest_inner
 
 
+GRASP_RULES = ("contact", "pinch")
+"""What "x is grasped" means: `contact`, both finger pads touch x (robosuite's `_check_grasp`,
+LIBERO+'s semantics); `pinch`, and each pad presses x toward the other (docs/task-language.md,
+"Grasped")."""
+
+
 class NameResolver:
     """Name → MuJoCo id resolution for one (model, problem) pair; places are cached.
 
     `table_top_z`: Lift's reference height when it has no reference place (default: the
     problem class's `workspace_offset[2]`). `robot_init_qpos`: Reset's target arm posture.
+    `grasp_rule`: one of `GRASP_RULES`, for every predicate that asks whether x is grasped.
     """
 
     def __init__(self, model: mujoco.MjModel, problem: Problem, *,
                  table_top_z: float | None = None,
-                 robot_init_qpos: tuple[float, ...] | np.ndarray = PANDA_INIT_QPOS):
+                 robot_init_qpos: tuple[float, ...] | np.ndarray = PANDA_INIT_QPOS,
+                 grasp_rule: str = "contact"):
+        if grasp_rule not in GRASP_RULES:
+            raise ValueError(f"grasp rule must be one of {GRASP_RULES}, got {grasp_rule!r}")
+        self.grasp_rule = grasp_rule
         self.model = model
         self.problem = problem
         self.names = SceneNames.of(problem)

@@ -45,6 +45,7 @@ from leacl.sim.geometry import (
     libero_in_box,
     libero_under,
     pair_codes,
+    pinches,
 )
 from leacl.sim.names import NameResolver, Place
 from leacl.spec.diagnostics import SpecError, errors
@@ -280,15 +281,29 @@ def _articulation(active: bool) -> Builder:
     return build
 
 
+PINCH_COS = 0.25
+"""A pad presses an object toward the other pad when a contact normal is within arccos(0.25)
+≈ 75° of the closing line (docs/task-language.md, "Grasped")."""
+
+
 def grasped_test(resolver: NameResolver, place: Place) -> Test:
-    """robosuite `_check_grasp`: each finger pad touches one of the place's geoms."""
+    """Each finger pad touches one of the place's geoms (robosuite's `_check_grasp`); under the
+    resolver's `pinch` rule each pad also presses it toward the other (`geometry.pinches`)."""
     _, _, left, right = resolver.gripper()
     left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
+    if resolver.grasp_rule == "contact":
+        def touched(data: mujoco.MjData) -> bool:
+            pairs = contact_pairs(data)
+            return any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
+        return touched
+    left_pad, right_pad = int(np.flatnonzero(left)[0]), int(np.flatnonzero(right)[0])
+    target = place.geoms
 
-    def test(data: mujoco.MjData) -> bool:
+    def pinched(data: mujoco.MjData) -> bool:
         pairs = contact_pairs(data)
-        return any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
-    return test
+        return (any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
+                and pinches(data, pairs, left_pad, right_pad, target, PINCH_COS))
+    return pinched
 
 
 def _eef_inside(resolver: NameResolver, place: Place) -> Test:

@@ -185,6 +185,9 @@ class Scene:
         self.derived: dict[type, Any] = {}
         """Objects built from this scene once and kept while it lives, keyed by their type (e.g.
         its init sampler); they may refer back to the scene, the garbage collector frees both."""
+        self.grasp_rule = "contact"
+        """What "x is grasped" means in this scene's predicates and samplers (`GRASP_RULES` in
+        `names.py`); set before the first goal or init literal is compiled."""
 
     @classmethod
     def build(

@@ -32,7 +32,8 @@ from leacl.train.stages import Stage
 from leacl.train.vec import CurriculumVecEnv
 
 
-def stage_success(model: BaseAlgorithm, pool: EpisodePool, env_args: tuple[str, int, int],
+def stage_success(model: BaseAlgorithm, pool: EpisodePool,
+                  env_args: tuple[str, int, int, str],
                   curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
     """Held-out success of stage `k` at its target parameters (deterministic policy, episode
     i reset with seed + i, in parallel); the successful end states join stage k's start-state
@@ -50,7 +51,8 @@ class CurriculumCallback(BaseCallback):
     ends (training then stops at the next step)."""
 
     def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
-                 env_args: tuple[str, int, int], chain_args: tuple[Plan, list[Stage], Any],
+                 env_args: tuple[str, int, int, str],
+                 chain_args: tuple[Plan, list[Stage], Any],
                  pool: EpisodePool, stage_start: int, history: list[dict[str, Any]]):
         super().__init__()
         self.config = config

@@ -44,7 +44,7 @@ def _policy(policy_bytes: bytes) -> Any:
     return act
 
 
-def _stage_chunk(env_args: tuple[str, int, int], policy_bytes: bytes,
+def _stage_chunk(env_args: tuple[str, int, int, str], policy_bytes: bytes,
                  items: list[tuple[EpisodeSpec, int]]) -> list[tuple[bool, np.ndarray | None]]:
     """Run stage episodes (spec, reset seed) to their end; (success, end state on success)."""
     from leacl.train.ppo import fast_distributions
@@ -110,7 +110,7 @@ class EpisodePool:
                                                  initializer=_init_worker)
         return self._executor
 
-    def stage_episodes(self, policy: Any, env_args: tuple[str, int, int],
+    def stage_episodes(self, policy: Any, env_args: tuple[str, int, int, str],
                        items: Sequence[tuple[EpisodeSpec, int]]
                        ) -> list[tuple[bool, np.ndarray | None]]:
         """Each (spec, seed) as one greedy episode on ``make_episode_env(*env_args)``;

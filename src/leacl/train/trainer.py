@@ -47,14 +47,14 @@ class RunResult:
     stages: list[dict[str, Any]]
 
 
-def make_episode_env(bddl: str, horizon: int, goal_dim: int,
+def make_episode_env(bddl: str, horizon: int, goal_dim: int, grasp_rule: str = "contact",
                      render_mode: str | None = None) -> EpisodeEnv:
     """A `LiberoEnv` wrapped to run queued episodes (module-level so worker processes can
-    unpickle the factory)."""
+    unpickle the factory); `grasp_rule`: the plan's (`Plan.grasp_rule`)."""
     from leacl.sim.env import LiberoEnv
 
     return EpisodeEnv(LiberoEnv(bddl, horizon=horizon, goal_dim=goal_dim,
-                                render_mode=render_mode))
+                                render_mode=render_mode, grasp_rule=grasp_rule))
 
 
 def start_values(policy: Any, obs: np.ndarray) -> np.ndarray:
@@ -67,8 +67,8 @@ def start_values(policy: Any, obs: np.ndarray) -> np.ndarray:
 
 
 def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
-                 envs_per_worker: int = 1) -> VecEnv:
-    factory = partial(make_episode_env, bddl, horizon, goal_dim)
+                 envs_per_worker: int = 1, grasp_rule: str = "contact") -> VecEnv:
+    factory = partial(make_episode_env, bddl, horizon, goal_dim, grasp_rule)
     if n_envs == 1:
         return DummyVecEnv([factory])
     from leacl.sim.vec_env import LiberoVecEnv
@@ -119,7 +119,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
                        if h["steps"] <= progress_state["steps"]]
     bddl, horizon = str(plan.bddl_path), max(s.horizon for s in stages)
     goal_dim = curriculum.encoder.dim
-    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker))
+    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker,
+                                   plan.grasp_rule))
     cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
         model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
@@ -132,7 +133,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
                TextColumn("ETA"), TimeRemainingColumn())
     progress = Progress(*columns, console=console, disable=not show_progress)
     pool = EpisodePool(config.eval_workers or cpu_cores())
-    stages_cb = CurriculumCallback(config, curriculum, cvenv, (bddl, horizon, goal_dim),
+    stages_cb = CurriculumCallback(config, curriculum, cvenv,
+                                   (bddl, horizon, goal_dim, plan.grasp_rule),
                                    (plan, stages, curriculum.encoder), pool, stage_start,
                                    history)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)

@@ -9,6 +9,7 @@
 # it. docs/plans.md, "Held-object starts".
 version: 1
 author: team
+grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
 target:
   bddl: libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl
   language: put the white bowl on the plate

@@ -6,6 +6,7 @@
 # at the easy end of their ladders (docs/plans.md, "Held-object starts").
 version: 1
 author: team
+grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
 target:
   bddl: libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl
   language: pick up the ketchup and put it in the basket

@@ -6,6 +6,7 @@
 # with the mug already inside; its ladder asks for the door closed further and further.
 version: 1
 author: team
+grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
 target:
   bddl: libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl
   language: put the yellow and white mug in the microwave and close it

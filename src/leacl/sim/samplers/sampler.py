@@ -64,7 +64,7 @@ class InitSampler:
         self.scene = scene
         self.problem = problem if problem is not None else load_problem(scene.index.bddl_path)
         self.names = SceneNames.of(self.problem)
-        self.resolver = NameResolver(scene.model, self.problem)
+        self.resolver = NameResolver(scene.model, self.problem, grasp_rule=scene.grasp_rule)
         """The names of this scene, resolved as the goal predicates resolve them."""
         model = scene.model
         first_link = int(model.jnt_bodyid[_joint_id(model, scene.index.arm_joint_names[0])])
