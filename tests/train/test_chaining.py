@@ -114,14 +114,19 @@ def grasped(t):
     return 4 <= t <= 7 or t >= 20
 
 
-def test_a_lost_start_condition_hands_back_to_the_earlier_subtask():
-    env = CountingEnv(target_at=None, horizon=30)
-    seen = []
+def recording_policy():
+    """A policy that does nothing and records the goal code of every observation it sees."""
+    seen: list[np.ndarray] = []
 
     def policy(obs):
         seen.append(obs[1:3].copy())
         return np.zeros(7)
+    return policy, seen
 
+
+def test_a_lost_start_condition_hands_back_to_the_earlier_subtask():
+    env = CountingEnv(target_at=None, horizon=30)
+    policy, seen = recording_policy()
     starts = [lambda t: True, lambda t: True, grasped]
     ep = chained_episode(env, policy, np.array([0, 1, 0], np.float32), [REACH, grasped, LIFT],
                          CODES3, 30, starts=starts, recover_after=3)
@@ -135,12 +140,7 @@ def test_a_lost_start_condition_hands_back_to_the_earlier_subtask():
 
 def test_without_recovery_the_chain_stays_on_the_subtask_that_lost_its_start():
     env = CountingEnv(target_at=None, horizon=30)
-    seen = []
-
-    def policy(obs):
-        seen.append(obs[1:3].copy())
-        return np.zeros(7)
-
+    policy, seen = recording_policy()
     starts = [lambda t: True, lambda t: True, grasped]
     ep = chained_episode(env, policy, np.array([0, 1, 0], np.float32), [REACH, grasped, LIFT],
                          CODES3, 30, starts=starts)
