@@ -4,6 +4,8 @@ Subtask k starts as in training (from the checkpoint's start-state buffer of sub
 it starts `previous`) and runs the deterministic policy for ``--episodes`` held-out episodes
 (the trainer's own completion check, `train.callbacks.stage_success`, episode i reset with
 seed ``--seed`` + i). Shows whether subtasks declared mastered earlier still hold at the end.
+``--starts oldest|newest`` keeps only the oldest or newest ``--part`` end states of every
+buffer: whether a subtask still handles the starts the earlier subtask produces now.
 
     python3 benchmarks/stage_success.py runs/bench_bowl_v2/leacl-s0 --episodes 40
 """
@@ -30,6 +32,10 @@ def main() -> None:
     parser.add_argument("run", type=Path, help="a run directory with checkpoints")
     parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--seed", type=int, default=777)
+    parser.add_argument("--starts", choices=("all", "oldest", "newest"), default="all",
+                        help="which end states of each start buffer to start from")
+    parser.add_argument("--part", type=int, default=100,
+                        help="how many end states --starts oldest|newest keeps per buffer")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
     ckpt = latest_checkpoint(args.run, [])
@@ -41,18 +47,24 @@ def main() -> None:
     curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
                             seed=0, replay_fraction=0.0, start_buffer=config.start_buffer)
     state, buffers, progress = read_checkpoint(ckpt)
-    curriculum.load_state_dict(state, buffers)
+    if args.starts != "all":
+        buffers = {key: (starts[:args.part] if args.starts == "oldest" else starts[-args.part:])
+                   for key, starts in buffers.items()}
     model = PPO.load(ckpt / "model.zip", device="cpu")
     env_args = (str(plan.bddl_path), max(s.horizon for s in stages), curriculum.encoder.dim,
                 plan.grasp_rule)
     pool = EpisodePool(2)
     try:
-        rates = [stage_success(model, pool, env_args, curriculum, k, args.episodes, args.seed)
-                 for k in range(len(stages))]
+        rates = []
+        for k in range(len(stages)):  # each from the checkpoint's buffers, not the checks' ends
+            curriculum.load_state_dict(state, buffers)
+            rates.append(stage_success(model, pool, env_args, curriculum, k, args.episodes,
+                                       args.seed))
     finally:
         pool.close()
+    starts = "" if args.starts == "all" else f", from the {args.starts} {args.part} starts"
     line = (f"- {args.run}, checkpoint {ckpt.name} ({progress['steps']:,} env steps), "
-            f"{args.episodes} episodes each: "
+            f"{args.episodes} episodes each{starts}: "
             + ", ".join(f"{s.name} {r:.3f}" for s, r in zip(stages, rates, strict=True)))
     print(line)
     if args.out is not None:
