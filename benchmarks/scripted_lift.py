@@ -21,6 +21,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from result_line import report  # benchmarks/result_line.py
 
 from leacl.plan import instantiate, load_plan
 from leacl.sim.names import NameResolver
@@ -97,11 +98,7 @@ def main() -> None:
             f"accepts {accepted[True]}/{lifted} of those and {accepted[False]}/{failed} of the "
             f"others; checkpoint {ckpt.name} ({progress['steps']:,} env steps, grasp rule "
             f"{plan.grasp_rule})")
-    print(line)
-    if args.out is not None:
-        command = " ".join(["python3", "benchmarks/scripted_lift.py", *sys.argv[1:]])
-        with args.out.open("a", encoding="utf-8") as out:
-            out.write(f"{line} — `{command}`\n")
+    report(line, args.out, "benchmarks/scripted_lift.py")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from result_line import report  # benchmarks/result_line.py
 from stable_baselines3 import PPO
 
 from leacl.plan import load_plan
@@ -66,11 +67,7 @@ def main() -> None:
     line = (f"- {args.run}, checkpoint {ckpt.name} ({progress['steps']:,} env steps), "
             f"{args.episodes} episodes each{starts}: "
             + ", ".join(f"{s.name} {r:.3f}" for s, r in zip(stages, rates, strict=True)))
-    print(line)
-    if args.out is not None:
-        command = " ".join(["python3", "benchmarks/stage_success.py", *sys.argv[1:]])
-        with args.out.open("a", encoding="utf-8") as out:
-            out.write(f"{line} — `{command}`\n")
+    report(line, args.out, "benchmarks/stage_success.py")
 
 
 if __name__ == "__main__":
