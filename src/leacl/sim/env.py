@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from leacl.sim import register_envs, state
-from leacl.sim.names import GRASP_RULES
+from leacl.sim.names import checked_grasp_rule
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
 from leacl.sim.shaping import GAMMA
@@ -77,8 +77,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"horizon must be >= 1, got {horizon}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if grasp_rule not in GRASP_RULES:
-            raise ValueError(f"grasp_rule must be one of {GRASP_RULES}, got {grasp_rule!r}")
+        checked_grasp_rule(grasp_rule)  # before the costly build
         self.scene = Scene.build(bddl)
         self.scene.grasp_rule = grasp_rule
         self.horizon = horizon

@@ -107,6 +107,13 @@ LIBERO+'s semantics); `pinch`, and each pad presses x toward the other (docs/tas
 "Grasped")."""
 
 
+def checked_grasp_rule(rule: str) -> str:
+    """``rule`` if it is one of `GRASP_RULES`; else a ValueError naming them."""
+    if rule not in GRASP_RULES:
+        raise ValueError(f"grasp_rule must be one of {GRASP_RULES}, got {rule!r}")
+    return rule
+
+
 class NameResolver:
     """Name → MuJoCo id resolution for one (model, problem) pair; places are cached.
 
@@ -119,9 +126,7 @@ class NameResolver:
                  table_top_z: float | None = None,
                  robot_init_qpos: tuple[float, ...] | np.ndarray = PANDA_INIT_QPOS,
                  grasp_rule: str = "contact"):
-        if grasp_rule not in GRASP_RULES:
-            raise ValueError(f"grasp rule must be one of {GRASP_RULES}, got {grasp_rule!r}")
-        self.grasp_rule = grasp_rule
+        self.grasp_rule = checked_grasp_rule(grasp_rule)
         self.model = model
         self.problem = problem
         self.names = SceneNames.of(problem)

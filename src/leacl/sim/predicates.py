@@ -291,18 +291,18 @@ def grasped_test(resolver: NameResolver, place: Place) -> Test:
     resolver's `pinch` rule each pad also presses it toward the other (`geometry.pinches`)."""
     _, _, left, right = resolver.gripper()
     left_codes, right_codes = pair_codes(left, place.geoms), pair_codes(right, place.geoms)
+
+    def touched(data: mujoco.MjData) -> bool:
+        pairs = contact_pairs(data)
+        return any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
     if resolver.grasp_rule == "contact":
-        def touched(data: mujoco.MjData) -> bool:
-            pairs = contact_pairs(data)
-            return any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
         return touched
     left_pad, right_pad = int(np.flatnonzero(left)[0]), int(np.flatnonzero(right)[0])
     target = place.geoms
 
     def pinched(data: mujoco.MjData) -> bool:
-        pairs = contact_pairs(data)
-        return (any_contact(pairs, left_codes) and any_contact(pairs, right_codes)
-                and pinches(data, pairs, left_pad, right_pad, target, PINCH_COS))
+        return touched(data) and pinches(data, contact_pairs(data), left_pad, right_pad,
+                                         target, PINCH_COS)
     return pinched
 
 

@@ -4,7 +4,7 @@ The policy is conditioned on subtask 1 at its target parameters; the step subtas
 holds it switches to k+1; an episode succeeds when the target's LIBERO goal holds within the
 total horizon (the plan's summed subtask horizons). With recovery on, a subtask whose start
 condition is lost (the object slipped out of the hand) hands back to the latest earlier subtask
-that can start again (docs/training.md, "Chained execution"). Used by the final evaluation
+that can start again (docs/training.md, "Chained evaluation"). Used by the final evaluation
 (`evaluate.py`) and by the trainer's check that the chain works before it stops early.
 """
 
@@ -78,10 +78,9 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
         env.set_goal_encoding(codes[j])
         obs[env.layout["goal"]] = codes[j]
 
-    def recovery_target() -> int | None:
+    def recovery_target(starts: Sequence[Callable[[Any], bool]]) -> int | None:
         return next((j for j in range(k - 1, -1, -1)
-                     if starts is not None and starts[j](env.scene.data)
-                     and not goals[j](env.scene.data)), None)
+                     if starts[j](env.scene.data) and not goals[j](env.scene.data)), None)
 
     for t in range(1, horizon + 1):
         obs, _, terminated, truncated, _ = env.step(policy(obs))
@@ -101,7 +100,7 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
             return ChainedEpisode(bool(terminated), t, furthest, switches, frames, recoveries)
         if recover_after and starts is not None and 0 < k < len(goals):
             lost = 0 if starts[k](env.scene.data) else lost + 1
-            back = recovery_target() if lost >= recover_after else None
+            back = recovery_target(starts) if lost >= recover_after else None
             if back is not None:
                 k, lost, recoveries = back, 0, recoveries + 1
                 condition_on(k)
