@@ -39,6 +39,8 @@ def main() -> None:
                         help="how many end states --starts oldest|newest keeps per buffer")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
+    if args.part < 1:
+        parser.error(f"--part must be >= 1, got {args.part}")
     ckpt = latest_checkpoint(args.run, [])
     if ckpt is None:
         sys.exit(f"error: {args.run} has no complete checkpoint")
