@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from leacl.plan import builtin_plan_for, load_plan
+from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.stages import GoalEncoder, stages_for
 
@@ -114,3 +115,34 @@ def test_replay_favours_the_earlier_stage_that_fails_most():
     replays = [s.stage for s in (cur.next_episode() for _ in range(2000)) if s.stage < 2]
     assert 0.35 < len(replays) / 2000 < 0.65
     assert 0.9 < replays.count(1) / len(replays) < 0.98
+
+
+def test_start_half_life_draws_recent_starts_more_often(plan):
+    """With a half-life h, a start h states older than the newest is drawn about half as often;
+    without one, every kept state alike."""
+    n, draws = 400, 40_000
+    recent = make(plan, start_half_life=50.0)
+    ages = np.array([n - 1 - recent.start_index(n) for _ in range(draws)])
+    assert ages.min() >= 0 and ages.max() <= n - 1
+    newest, at_half_life = np.mean(ages < 10), np.mean((ages >= 50) & (ages < 60))
+    assert at_half_life / newest == pytest.approx(0.5, abs=0.08)
+    assert np.mean(ages >= 300) < 0.03  # beyond six half-lives: ~1.6 %
+    uniform = make(plan)
+    ages = np.array([n - 1 - uniform.start_index(n) for _ in range(draws)])
+    assert np.mean(ages >= 300) == pytest.approx(0.25, abs=0.02)
+
+
+def test_start_half_life_picks_the_start_of_the_next_stage(plan):
+    """Stage 1 starts from stage 0's buffer through `start_index`: with a short half-life
+    nearly every start is one of the newest end states."""
+    cur = make(plan, start_half_life=2.0, start_buffer=100)
+    for i in range(100):
+        cur.add_start_state(0, np.full(3, float(i)))
+    cur.stage = 1
+    starts = [cur.episode_for(1, None).sim_state[0] for _ in range(500)]
+    assert np.mean(np.array(starts) >= 90) > 0.95
+
+
+def test_start_half_life_must_not_be_negative():
+    with pytest.raises(ValueError, match="start_half_life"):
+        TrainConfig(plan="drawer", out="unused", start_half_life=-1.0)

@@ -73,6 +73,9 @@ class TrainConfig:
     docs/training.md, "Hand-off value")."""
     start_buffer: int = 2_000
     """End states kept per subtask to start the next subtask from."""
+    start_half_life: float = 0.0
+    """Age, in end states, at which a kept end state is drawn as a start half as often as the
+    newest (0: all alike; docs/training.md, "Start states")."""
     checkpoint_every: int = 20_000
     """Env steps between checkpoints (a SIGKILL loses at most this much)."""
     device: str = "cpu"
@@ -100,6 +103,8 @@ class TrainConfig:
             value = getattr(self, name)
             if value is not None and int(value) < 1:
                 raise ValueError(f"{name} must be >= 1 or null, got {value}")
+        if not self.start_half_life >= 0.0:
+            raise ValueError(f"start_half_life must be >= 0, got {self.start_half_life}")
         if not self.handoff_weight >= 0.0:
             raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:

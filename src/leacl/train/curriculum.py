@@ -56,7 +56,8 @@ class Curriculum:
     """Produces the next episode for the current stage and consumes finished ones."""
 
     def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
-                 seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0):
+                 seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0,
+                 start_half_life: float = 0.0):
         self.stages = stages
         self.shaping = shaping
         """LEAGUE's dense shaping weight for every training episode (0: sparse reward)."""
@@ -69,6 +70,9 @@ class Curriculum:
             for s in stages
         ]
         self.buffers: list[deque[np.ndarray]] = [deque(maxlen=start_buffer) for _ in stages]
+        self.start_half_life = start_half_life
+        """Age, in end states, at which a start state is drawn half as often as the newest
+        (0: every kept state alike; :meth:`start_index`)."""
         self.records = [StageRecord(s.name) for s in stages]
         self.stage = 0
 
@@ -123,10 +127,24 @@ class Curriculum:
         sim_state = None
         if stage.subtask.spec.start == "previous" and k > 0 and self.buffers[k - 1]:
             pool = self.buffers[k - 1]
-            sim_state = pool[int(self.rng.integers(len(pool)))]
+            sim_state = pool[self.start_index(len(pool))]
         at_target = values == stage.subtask.target_params
         return EpisodeSpec(instance, self.encoder.encode(k, values), stage.horizon, k, task_id,
                            sim_state, values, at_target, self.shaping)
+
+    def start_index(self, n: int) -> int:
+        """Index into a start buffer of ``n`` states (oldest first) for the next start: uniform
+        when ``start_half_life`` is 0, else the age a (0 = newest) drawn with weight
+        2^(−a / half-life), truncated to the buffer, so starts follow what the previous subtask
+        does now rather than what it did when its stage ended (docs/training.md, "Start
+        states")."""
+        if self.start_half_life == 0.0:
+            return int(self.rng.integers(n))
+        rate = np.log(2.0) / self.start_half_life
+        # Inverse CDF of the exponential truncated to [0, n): ages in [a, a+1) map to a.
+        u = self.rng.random() * -np.expm1(-rate * n)
+        age = int(-np.log1p(-u) / rate)
+        return n - 1 - min(age, n - 1)
 
     def report(self, info: dict[str, Any], ret: float) -> None:
         """Feed a finished episode's result to the stage's teacher and buffers."""

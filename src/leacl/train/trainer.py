@@ -99,6 +99,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
                             seed=config.seed, replay_fraction=config.replay_fraction,
                             start_buffer=config.start_buffer,
+                            start_half_life=config.start_half_life,
                             shaping=config.shaping_weight if config.method == "league" else 0.0)
     if not resume:  # written only once everything above was accepted
         run_dir.mkdir(parents=True, exist_ok=True)
