@@ -31,8 +31,8 @@ from leacl.spec.instance import Instance
 from leacl.spec.model import And
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
 from leacl.train.stages import stages_for
-from leacl.train.trainer import make_episode_env
 
 
 def main() -> None:
@@ -62,8 +62,7 @@ def main() -> None:
     if not pool:
         sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
     stage = stages[k]
-    env = make_episode_env(str(plan.bddl_path), stage.horizon, curriculum.encoder.dim,
-                           plan.grasp_rule)
+    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
     scene_env = env.env.unwrapped
     target = instantiate(stage.subtask)
     goal_only = Instance(goal=target.goal, start="previous")

@@ -24,6 +24,7 @@ from leacl.train.callbacks import stage_success
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.stages import stages_for
 
@@ -54,8 +55,7 @@ def main() -> None:
         buffers = {key: (starts[:args.part] if args.starts == "oldest" else starts[-args.part:])
                    for key, starts in buffers.items()}
     model = PPO.load(ckpt / "model.zip", device="cpu")
-    env_args = (str(plan.bddl_path), max(s.horizon for s in stages), curriculum.encoder.dim,
-                plan.grasp_rule)
+    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim)
     pool = EpisodePool(2)
     try:
         rates = []

@@ -23,6 +23,7 @@ import numpy as np
 
 from leacl.plan import load_plan
 from leacl.train.chain import ChainedEvaluator
+from leacl.train.episode_env import EnvArgs
 from leacl.train.ppo import load_ppo
 from leacl.train.stages import GoalEncoder, stages_for
 from leacl.train.trainer import make_vec_env
@@ -51,7 +52,7 @@ def step_ms(evaluator: ChainedEvaluator, act, episodes: int, horizon: int) -> fl
 
 def worker_rss_gb(bddl: str, n_envs: int, per_worker: int) -> float:
     """Mean resident memory (GB) of the worker processes of a training vector env."""
-    venv = make_vec_env(bddl, 150, 4, n_envs, per_worker)
+    venv = make_vec_env(EnvArgs(bddl, 150, 4), n_envs, per_worker)
     try:
         sizes = []
         for pid in venv.pids:

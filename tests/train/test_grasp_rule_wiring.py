@@ -8,8 +8,8 @@ from leacl.plan import builtin_plan_for, load_plan
 from leacl.sim.env import LiberoEnv
 from leacl.sim.samplers import sampler_for
 from leacl.train.chain import ChainedEvaluator
+from leacl.train.episode_env import EnvArgs
 from leacl.train.stages import GoalEncoder, stages_for
-from leacl.train.trainer import make_episode_env
 
 pytestmark = pytest.mark.sim
 
@@ -21,7 +21,7 @@ def test_a_pinch_plans_envs_judge_grasps_by_pinch():
     assert plan.grasp_rule == "pinch"
     stages = stages_for(plan, "leacl")
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
-    env = make_episode_env(str(plan.bddl_path), 10, 4, plan.grasp_rule)
+    env = EnvArgs.for_plan(plan, 10, 4).build()
     try:
         for scene in (evaluator.env.scene, env.unwrapped.scene):
             assert scene.grasp_rule == "pinch"

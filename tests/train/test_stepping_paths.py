@@ -23,10 +23,10 @@ from leacl.train.callbacks import stage_success
 from leacl.train.chain import ChainedEvaluator, greedy_policy
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, new_ppo
 from leacl.train.stages import GoalEncoder, stages_for
-from leacl.train.trainer import make_episode_env
 from leacl.train.vec import CurriculumVecEnv
 
 pytestmark = pytest.mark.sim
@@ -42,7 +42,7 @@ def _rollouts(plan_path, venv_for) -> dict[str, np.ndarray]:
     curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={"queue_len": 4},
                             seed=0, replay_fraction=0.1, start_buffer=100)
     horizon = max(s.horizon for s in stages)
-    factory = partial(make_episode_env, str(plan.bddl_path), horizon, curriculum.encoder.dim)
+    factory = EnvArgs(str(plan.bddl_path), horizon, curriculum.encoder.dim).build
     cvenv = CurriculumVecEnv(VecMonitor(venv_for([factory] * N_ENVS)), curriculum)
     config = TrainConfig(plan=str(plan_path), out="unused", envs=N_ENVS, n_steps=N_STEPS,
                          batch_size=32)
@@ -80,8 +80,7 @@ def _random_policy(plan_path):
     plan = load_plan(plan_path)
     stages = stages_for(plan, "leacl")
     encoder = GoalEncoder(stages)
-    env = DummyVecEnv([partial(make_episode_env, str(plan.bddl_path), stages[0].horizon,
-                               encoder.dim)])
+    env = DummyVecEnv([EnvArgs(str(plan.bddl_path), stages[0].horizon, encoder.dim).build])
     try:
         model = new_ppo(TrainConfig(plan=str(plan_path), out="unused", envs=1), env, None)
     finally:
@@ -113,13 +112,13 @@ def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
 def test_pooled_stage_check_equals_running_it_in_process(easy_plan):
     """Episode i resets with seed + i in both; successes and the start states they add match."""
     plan, stages, encoder, model = _random_policy(easy_plan)
-    args = (str(plan.bddl_path), stages[0].horizon, encoder.dim, plan.grasp_rule)
+    args = EnvArgs.for_plan(plan, stages[0].horizon, encoder.dim)
 
     def curriculum() -> Curriculum:
         return Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
                           replay_fraction=0.1, start_buffer=100)
 
-    reference, env = curriculum(), make_episode_env(*args)
+    reference, env = curriculum(), args.build()
     wins, policy = 0, greedy_policy(model)
     try:
         with fast_distributions():

@@ -79,6 +79,11 @@ class Plan:
         """What "x is grasped" means in this plan's subtasks (`LiberoEnv(grasp_rule=...)`)."""
         return self.spec.grasp
 
+    @property
+    def control(self) -> str:
+        """What the policy's action commands in this plan's episodes (`LiberoEnv(control=...)`)."""
+        return self.spec.control
+
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:
     """The concrete instance for `params` (default: the target rung)."""
@@ -260,11 +265,12 @@ def _pydantic_problem(error: Mapping[str, Any]) -> str:
 
 def dump_plan(plan: Plan | PlanSpec) -> str:
     """The plan as YAML text, keys in schema order (stable, so plans diff cleanly); every key
-    is written except `grasp` at its default (`contact`)."""
+    is written except `grasp` and `control` at their defaults (`contact`, `pose`)."""
     spec = plan.spec if isinstance(plan, Plan) else plan
     data = spec.model_dump(mode="json", exclude_defaults=False)
-    if data["grasp"] == "contact":
-        del data["grasp"]
+    for key, default in (("grasp", "contact"), ("control", "pose")):
+        if data[key] == default:
+            del data[key]
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
 
 

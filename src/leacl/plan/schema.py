@@ -58,4 +58,8 @@ class PlanSpec(_Strict):
         default="contact", description="what 'x is grasped' means in this plan's goals and init "
         "literals: contact (both finger pads touch x, LIBERO+) or pinch (each pad also presses "
         "x toward the other; docs/task-language.md, 'Grasped')")
+    control: Literal["pose", "top-down"] = Field(
+        default="pose", description="what the policy's action commands: pose (LIBERO's OSC_POSE, "
+        "7 numbers) or top-down (position, yaw and gripper, the gripper kept pointing down; "
+        "docs/simulator.md, 'Control modes')")
     subtasks: list[SubtaskSpec] = Field(min_length=1)

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from leacl.sim import register_envs, state
+from leacl.sim.actions import action_size, checked_control, pose_action
 from leacl.sim.names import checked_grasp_rule
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
@@ -55,6 +56,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
     :param render_mode: ``None`` or ``"rgb_array"`` (offscreen, see :mod:`leacl.sim.render`).
     :param grasp_rule: what "x is grasped" means in goals and init literals: ``"contact"``
         (LIBERO+) or ``"pinch"`` (:data:`~leacl.sim.names.GRASP_RULES`).
+    :param control: what an action means: ``"pose"`` (LIBERO's 7-number OSC_POSE) or
+        ``"top-down"`` (5 numbers: position, yaw, gripper; the gripper kept pointing down;
+        :mod:`leacl.sim.actions`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -72,12 +76,14 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         render_size: tuple[int, int] = (256, 256),
         camera: str = "agentview",
         grasp_rule: str = "contact",
+        control: str = "pose",
     ):
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         checked_grasp_rule(grasp_rule)  # before the costly build
+        self.control = checked_control(control)
         self.scene = Scene.build(bddl)
         self.scene.grasp_rule = grasp_rule
         self.horizon = horizon
@@ -96,7 +102,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.init_states = self._load_init_states() if use_init_states else None
         if self.init_states is not None and settle_init_states:
             self.init_states = self._settled(self.init_states)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(action_size(control),),
+                                           dtype=np.float32)
         self.observation_space = gym.spaces.Box(
             -np.inf, np.inf, shape=(self._obs_layout.size,), dtype=np.float32
         )
@@ -153,10 +160,13 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         action = np.asarray(action, dtype=np.float64)
-        if action.shape != (7,):
-            raise ValueError(f"action must have shape (7,), got {action.shape}")
+        if action.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape} under control "
+                             f"{self.control!r}, got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
+        action = pose_action(self.control, action,
+                             self.scene.data.site_xmat[self.scene.index.eef_site_id])
         warnings_before = self.scene.warning_count()
         self.scene.step(action)
         self._steps += 1

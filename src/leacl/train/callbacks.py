@@ -27,13 +27,14 @@ from leacl.plan import Plan
 from leacl.train.checkpoint import save_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.stages import Stage
 from leacl.train.vec import CurriculumVecEnv
 
 
 def stage_success(model: BaseAlgorithm, pool: EpisodePool,
-                  env_args: tuple[str, int, int, str],
+                  env_args: EnvArgs,
                   curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
     """Held-out success of stage `k` at its target parameters (deterministic policy, episode
     i reset with seed + i, in parallel); the successful end states join stage k's start-state
@@ -51,7 +52,7 @@ class CurriculumCallback(BaseCallback):
     ends (training then stops at the next step)."""
 
     def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
-                 env_args: tuple[str, int, int, str],
+                 env_args: EnvArgs,
                  chain_args: tuple[Plan, list[Stage], Any],
                  pool: EpisodePool, stage_start: int, history: list[dict[str, Any]]):
         super().__init__()

@@ -123,7 +123,7 @@ class ChainedEvaluator:
 
         self.horizon = plan.total_horizon
         self.env = LiberoEnv(str(plan.bddl_path), horizon=self.horizon, goal_dim=encoder.dim,
-                             grasp_rule=plan.grasp_rule,
+                             grasp_rule=plan.grasp_rule, control=plan.control,
                              render_mode="rgb_array" if render else None)
         applier = InstanceApplier(self.env.scene)
         assert plan.problem.goal is not None

@@ -15,7 +15,7 @@ does not learn from it (docs/training.md, "Episodes").
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -23,8 +23,37 @@ import numpy as np
 from leacl.sim.samplers.base import ConstructionError
 from leacl.spec.instance import Instance
 
+if TYPE_CHECKING:
+    from leacl.plan import Plan
+
 _RETRIES = 3
 """Other base states tried when an episode's init literals cannot be built on the first."""
+
+
+@dataclass(frozen=True)
+class EnvArgs:
+    """How to build the env that runs a plan's episodes: picklable and hashable, so worker
+    processes can build it and key the envs they keep by it."""
+
+    bddl: str
+    horizon: int
+    goal_dim: int
+    grasp_rule: str = "contact"
+    """The plan's (`Plan.grasp_rule`)."""
+    control: str = "pose"
+    """The plan's (`Plan.control`)."""
+
+    @classmethod
+    def for_plan(cls, plan: Plan, horizon: int, goal_dim: int) -> EnvArgs:
+        return cls(str(plan.bddl_path), horizon, goal_dim, plan.grasp_rule, plan.control)
+
+    def build(self, render_mode: str | None = None) -> EpisodeEnv:
+        """A `LiberoEnv` with these settings, wrapped to run queued episodes."""
+        from leacl.sim.env import LiberoEnv
+
+        return EpisodeEnv(LiberoEnv(self.bddl, horizon=self.horizon, goal_dim=self.goal_dim,
+                                    render_mode=render_mode, grasp_rule=self.grasp_rule,
+                                    control=self.control))
 
 
 @dataclass(frozen=True)

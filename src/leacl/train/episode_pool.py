@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from leacl.train.chain import ChainedEpisode
-from leacl.train.episode_env import EpisodeSpec
+from leacl.train.episode_env import EnvArgs, EpisodeSpec
 
 _BUILT: dict[Any, Any] = {}
 """Per worker process: envs and evaluators built so far, by their construction arguments."""
@@ -44,15 +44,14 @@ def _policy(policy_bytes: bytes) -> Any:
     return act
 
 
-def _stage_chunk(env_args: tuple[str, int, int, str], policy_bytes: bytes,
+def _stage_chunk(env_args: EnvArgs, policy_bytes: bytes,
                  items: list[tuple[EpisodeSpec, int]]) -> list[tuple[bool, np.ndarray | None]]:
     """Run stage episodes (spec, reset seed) to their end; (success, end state on success)."""
     from leacl.train.ppo import fast_distributions
-    from leacl.train.trainer import make_episode_env
 
     key = ("stage", env_args)
     if key not in _BUILT:
-        _BUILT[key] = make_episode_env(*env_args)
+        _BUILT[key] = env_args.build()
     env, act = _BUILT[key], _policy(policy_bytes)
     results: list[tuple[bool, np.ndarray | None]] = []
     with fast_distributions():
@@ -110,10 +109,10 @@ class EpisodePool:
                                                  initializer=_init_worker)
         return self._executor
 
-    def stage_episodes(self, policy: Any, env_args: tuple[str, int, int, str],
+    def stage_episodes(self, policy: Any, env_args: EnvArgs,
                        items: Sequence[tuple[EpisodeSpec, int]]
                        ) -> list[tuple[bool, np.ndarray | None]]:
-        """Each (spec, seed) as one greedy episode on ``make_episode_env(*env_args)``;
+        """Each (spec, seed) as one greedy episode on ``env_args.build()``;
         (success, end state on success) in input order."""
         blob = pickle.dumps(policy)
         return self._map(len(items), lambda part: (_stage_chunk, env_args, blob,

@@ -32,7 +32,7 @@ from leacl.train.capacity import check_env_count, cpu_cores, envs_per_worker
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
-from leacl.train.episode_env import EpisodeEnv
+from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, load_ppo, new_ppo
 from leacl.train.stages import Stage, stages_for
@@ -47,16 +47,6 @@ class RunResult:
     stages: list[dict[str, Any]]
 
 
-def make_episode_env(bddl: str, horizon: int, goal_dim: int, grasp_rule: str = "contact",
-                     render_mode: str | None = None) -> EpisodeEnv:
-    """A `LiberoEnv` wrapped to run queued episodes (module-level so worker processes can
-    unpickle the factory); `grasp_rule`: the plan's (`Plan.grasp_rule`)."""
-    from leacl.sim.env import LiberoEnv
-
-    return EpisodeEnv(LiberoEnv(bddl, horizon=horizon, goal_dim=goal_dim,
-                                render_mode=render_mode, grasp_rule=grasp_rule))
-
-
 def start_values(policy: Any, obs: np.ndarray) -> np.ndarray:
     """The policy's critic on a batch of observations (what SPDL and PLR learn from)."""
     import torch
@@ -66,9 +56,8 @@ def start_values(policy: Any, obs: np.ndarray) -> np.ndarray:
     return values.cpu().numpy().reshape(-1).astype(np.float64)
 
 
-def make_vec_env(bddl: str, horizon: int, goal_dim: int, n_envs: int,
-                 envs_per_worker: int = 1, grasp_rule: str = "contact") -> VecEnv:
-    factory = partial(make_episode_env, bddl, horizon, goal_dim, grasp_rule)
+def make_vec_env(env_args: EnvArgs, n_envs: int, envs_per_worker: int = 1) -> VecEnv:
+    factory = env_args.build
     if n_envs == 1:
         return DummyVecEnv([factory])
     from leacl.sim.vec_env import LiberoVecEnv
@@ -118,10 +107,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
         if history_file.is_file():
             history = [h for h in json.loads(history_file.read_text())
                        if h["steps"] <= progress_state["steps"]]
-    bddl, horizon = str(plan.bddl_path), max(s.horizon for s in stages)
-    goal_dim = curriculum.encoder.dim
-    venv = VecMonitor(make_vec_env(bddl, horizon, goal_dim, config.envs, per_worker,
-                                   plan.grasp_rule))
+    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim)
+    venv = VecMonitor(make_vec_env(env_args, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
         model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
@@ -134,8 +121,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
                TextColumn("ETA"), TimeRemainingColumn())
     progress = Progress(*columns, console=console, disable=not show_progress)
     pool = EpisodePool(config.eval_workers or cpu_cores())
-    stages_cb = CurriculumCallback(config, curriculum, cvenv,
-                                   (bddl, horizon, goal_dim, plan.grasp_rule),
+    stages_cb = CurriculumCallback(config, curriculum, cvenv, env_args,
                                    (plan, stages, curriculum.encoder), pool, stage_start,
                                    history)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)

@@ -10,6 +10,7 @@
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
+control: top-down  # position, yaw and gripper; the gripper stays pointing down, so a held object cannot be tipped by the wrist (docs/simulator.md, "Control modes")
 target:
   bddl: libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl
   language: put the white bowl on the plate

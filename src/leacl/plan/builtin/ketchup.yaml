@@ -7,6 +7,7 @@
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
+control: top-down  # position, yaw and gripper; the gripper stays pointing down, so a held object cannot be tipped by the wrist (docs/simulator.md, "Control modes")
 target:
   bddl: libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl
   language: pick up the ketchup and put it in the basket

@@ -7,6 +7,7 @@
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
+control: top-down  # position, yaw and gripper; the gripper stays pointing down, so a held object cannot be tipped by the wrist (docs/simulator.md, "Control modes")
 target:
   bddl: libero_10/KITCHEN_SCENE3_turn_on_the_stove_and_put_the_moka_pot_on_it.bddl
   language: turn on the stove and put the moka pot on it

@@ -7,6 +7,7 @@
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
+control: top-down  # position, yaw and gripper; the gripper stays pointing down, so a held object cannot be tipped by the wrist (docs/simulator.md, "Control modes")
 target:
   bddl: libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl
   language: put the yellow and white mug in the microwave and close it

@@ -1,0 +1,132 @@
+"""Can the object be put down from where a run's chain hands it over? A scripted place.
+
+Takes a run's newest checkpoint and the start-state buffer of the subtask before ``--stage``
+(the end states in which the carry succeeded at its target: what the place subtask starts
+from) and, from each of ``--episodes`` of them, runs a scripted controller instead of the
+policy for the stage's horizon: the end effector moves the object's xy onto the support's
+(proportional, full speed beyond 5 cm), and once within ``--align`` m it descends at half
+speed with the fingers closed. With ``--release H`` the fingers open once the object's bottom
+is within H m of the support's top (and stay open); without it the object is held until the
+goal holds. Success is the stage's own goal at its target (an `On` literal names the object
+and the support). Also reports the object's tilt at the start (the cosine between its z axis
+and the world's): a hold in which the object hangs tilted is one the policy must correct.
+
+    python3 benchmarks/scripted_place.py runs/bench_bowl_v5/leacl-s0 --stage place_bowl
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from result_line import report  # benchmarks/result_line.py
+
+from leacl.plan import instantiate, load_plan
+from leacl.sim.samplers.sampler import InitSampler
+from leacl.spec import format_formula
+from leacl.spec.instance import Instance
+from leacl.spec.model import Name, atoms
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
+from leacl.train.stages import stages_for
+
+FULL_SPEED = 0.05
+"""Position error (m) at which the scripted controller commands a full-scale action."""
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a run directory with checkpoints")
+    parser.add_argument("--stage", required=True, help="the place subtask's name")
+    parser.add_argument("--episodes", type=int, default=30)
+    parser.add_argument("--align", type=float, default=0.01,
+                        help="xy error (m) below which the object is lowered")
+    parser.add_argument("--release", type=float, default=None,
+                        help="open the fingers once the object's bottom is this close (m) "
+                             "above the support's top (default: never open)")
+    parser.add_argument("--wait", type=int, default=0,
+                        help="steps to hold still, fingers closed, before moving")
+    parser.add_argument("--constructed", action="store_true",
+                        help="start instead from the stage's init literals built by the "
+                             "samplers on LIBERO's initial states (a constructed hold)")
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    args = parser.parse_args()
+    plan = load_plan(args.run / "plan.yaml")
+    stages = stages_for(plan, "leacl")
+    names = [s.name for s in stages]
+    if args.stage not in names[1:]:
+        sys.exit(f"error: --stage must name a subtask after the first; the plan has {names}")
+    k = names.index(args.stage)
+    stage = stages[k]
+    target = instantiate(stage.subtask)
+    on = [a for a in atoms(target.goal) if a.predicate == "On"]
+    if not on:
+        sys.exit(f"error: {args.stage}'s goal has no On literal to place by")
+    obj, support = (Name(str(getattr(arg, "text", arg))) for arg in on[0].args[:2])
+    ckpt = latest_checkpoint(args.run, [])
+    if ckpt is None:
+        sys.exit(f"error: {args.run} has no complete checkpoint")
+    curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
+                            replay_fraction=0.0, start_buffer=10**6)
+    state, buffers, progress = read_checkpoint(ckpt)
+    curriculum.load_state_dict(state, buffers)
+    pool = curriculum.buffers[k - 1]
+    if not pool:
+        sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
+    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
+    scene_env = env.env.unwrapped
+    scene = scene_env.scene
+    resolver = InitSampler(scene).resolver
+    obj_box, support_box = resolver.place(obj).box, resolver.place(support).box
+    obj_body = resolver.entity_body(obj)
+    goal_only = Instance(goal=target.goal, start="previous")
+    rng = np.random.default_rng(0)
+    placed, tilts, swing = 0, [], []
+    for i in range(args.episodes):
+        if args.constructed:
+            scene_env.reset(seed=i, options={"instance": replace(target, start="reset")})
+        else:
+            start = pool[int(rng.integers(len(pool)))]
+            scene_env.reset(seed=i, options={"sim_state": start, "instance": goal_only})
+        data = scene.data
+        tilts.append(float(data.xmat[obj_body].reshape(3, 3)[2, 2]))
+        swing.append(float(np.linalg.norm(data.cvel[obj_body][:3])))
+        released = False
+        for step in range(stage.horizon):
+            error = support_box.position(data)[:2] - obj_box.position(data)[:2]
+            gap = float(obj_box.aabb(data)[0][2] - support_box.aabb(data)[1][2])
+            action = np.zeros(scene_env.action_space.shape, dtype=np.float32)
+            if step < args.wait:
+                error = np.full(2, np.inf)  # hold still: no xy motion, no descent
+            else:
+                action[:2] = np.clip(error / FULL_SPEED, -1.0, 1.0)
+            if np.linalg.norm(error) < args.align:
+                action[2] = -0.5
+            released = released or (args.release is not None and gap < args.release
+                                    and np.linalg.norm(error) < args.align)
+            action[-1] = -1.0 if released else 1.0
+            if scene_env.step(action)[4]["is_success"]:
+                placed += 1
+                break
+    env.close()
+    waited = f"wait {args.wait} steps, " if args.wait else ""
+    mode = (f"released {args.release} m above the support" if args.release is not None
+            else "held until the goal holds")
+    tilt = np.array(tilts)
+    starts = (f"holds constructed by the samplers ({', '.join(map(format_formula, target.init))})"
+              if args.constructed else f"{names[k - 1]} end states")
+    line = (f"- {args.run.name}, {args.stage}: a scripted place ({waited}align within "
+            f"{args.align} m, lower, {mode}) reaches the goal from {placed}/{args.episodes} "
+            f"{starts} ({placed / args.episodes:.0%}); object tilt cos at the start: median "
+            f"{np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9; "
+            f"angular speed at the start: median {np.median(swing):.2f} rad/s; checkpoint "
+            f"{ckpt.name} ({progress['steps']:,} env steps, grasp rule {plan.grasp_rule})")
+    report(line, args.out, "benchmarks/scripted_place.py")
+
+
+if __name__ == "__main__":
+    main()

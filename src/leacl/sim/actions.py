@@ -1,0 +1,62 @@
+"""What a policy's action means: the control modes a `LiberoEnv` offers.
+
+- ``pose`` (LIBERO's own): 7 numbers, OSC_POSE deltas of the end effector's position (x, y, z,
+  1 = 5 cm) and orientation (axis-angle in the world frame, 1 = 0.5 rad), then the gripper
+  (−1 open, +1 closed).
+- ``top-down``: 5 numbers, position (x, y, z), yaw (rotation about the world's vertical) and the
+  gripper. Roll and pitch are not the policy's: every step the env commands the rotation that
+  turns the gripper's approach axis back to pointing straight down, as at LIBERO's initial arm
+  posture. A held object then cannot be tipped by the wrist, the usual action space of
+  tabletop pick-and-place learning (docs/simulator.md, "Control modes").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from leacl.sim.controller import OSC_ROT_SCALE
+
+CONTROLS: tuple[str, ...] = ("pose", "top-down")
+_SIZES = {"pose": 7, "top-down": 5}
+_DOWN = np.array([0.0, 0.0, -1.0])
+
+
+def checked_control(control: str) -> str:
+    """``control`` if it is one of `CONTROLS`; a ValueError naming them otherwise."""
+    if control not in CONTROLS:
+        raise ValueError(f"control must be one of {', '.join(CONTROLS)}, got {control!r}")
+    return control
+
+
+def action_size(control: str) -> int:
+    """Length of the policy's action under ``control``."""
+    return _SIZES[checked_control(control)]
+
+
+def levelling_rotation(eef_xmat: np.ndarray) -> np.ndarray:
+    """The world-frame axis-angle (rad) that turns the end effector's approach axis (the third
+    column of its site frame ``eef_xmat``, 3×3) onto straight down; its vertical component is
+    0, so it changes no yaw."""
+    approach = np.asarray(eef_xmat, dtype=np.float64).reshape(3, 3)[:, 2]
+    axis = np.cross(approach, _DOWN)
+    sine = float(np.linalg.norm(axis))
+    angle = float(np.arctan2(sine, float(np.dot(approach, _DOWN))))
+    if sine < 1e-12:
+        # Already down (angle 0), or exactly up: any horizontal axis turns it down.
+        return np.zeros(3) if angle < 1.0 else np.array([np.pi, 0.0, 0.0])
+    return axis / sine * angle
+
+
+def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray) -> np.ndarray:
+    """The 7-number OSC_POSE action that ``action`` (the policy's, under ``control``) commands
+    when the end effector's site frame is ``eef_xmat``. ``top-down``: position and gripper as
+    given, roll/pitch from :func:`levelling_rotation` (clipped to one step's ±0.5 rad), yaw as
+    given."""
+    if checked_control(control) == "pose":
+        return action
+    full = np.empty(7, dtype=np.float64)
+    full[:3] = action[:3]
+    full[3:5] = np.clip(levelling_rotation(eef_xmat)[:2] / OSC_ROT_SCALE, -1.0, 1.0)
+    full[5] = action[3]
+    full[6] = action[4]
+    return full

@@ -1,0 +1,70 @@
+"""Control modes: what a policy's action commands (`leacl.sim.actions`, `LiberoEnv(control=)`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from leacl.sim.actions import action_size, levelling_rotation, pose_action
+from leacl.sim.env import LiberoEnv
+
+BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+def _approach(xmat: np.ndarray) -> np.ndarray:
+    return np.asarray(xmat).reshape(3, 3)[:, 2]
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.3, 1.2, 2.5])
+def test_levelling_rotation_turns_the_approach_axis_down_and_keeps_yaw(tilt):
+    rng = np.random.default_rng(int(tilt * 10))
+    down = Rotation.from_euler("x", np.pi)  # approach axis (z) pointing down
+    yaw = Rotation.from_euler("z", rng.uniform(-np.pi, np.pi))
+    axis = np.array([*rng.normal(size=2), 0.0])
+    frame = Rotation.from_rotvec(axis / np.linalg.norm(axis) * tilt) * yaw * down
+    rotvec = levelling_rotation(frame.as_matrix())
+    assert rotvec[2] == pytest.approx(0.0, abs=1e-12)
+    levelled = Rotation.from_rotvec(rotvec) * frame  # world-frame delta, as OSC applies it
+    assert _approach(levelled.as_matrix()) == pytest.approx(DOWN, abs=1e-9)
+    assert np.linalg.norm(rotvec) == pytest.approx(tilt, abs=1e-9)
+
+
+def test_top_down_actions_map_onto_pose_actions():
+    level = Rotation.from_euler("x", np.pi).as_matrix()
+    action = np.array([0.1, -0.2, 0.3, 0.4, -1.0])
+    full = pose_action("top-down", action, level)
+    assert full.tolist() == pytest.approx([0.1, -0.2, 0.3, 0.0, 0.0, 0.4, -1.0])
+    tipped = Rotation.from_euler("y", 1.0) * Rotation.from_euler("x", np.pi)
+    assert np.abs(pose_action("top-down", action, tipped.as_matrix())[3:5]).max() == 1.0
+    pose = np.arange(7.0)
+    assert pose_action("pose", pose, level) is pose
+    assert (action_size("pose"), action_size("top-down")) == (7, 5)
+    with pytest.raises(ValueError, match="control must be one of"):
+        action_size("joint")
+
+
+@pytest.mark.sim
+def test_top_down_control_keeps_the_gripper_pointing_down():
+    """Random actions tip the gripper under pose control; under top-down the same random
+    position/yaw/gripper actions leave it within a few degrees of straight down."""
+    tilts = {}
+    for control in ("pose", "top-down"):
+        env = LiberoEnv(BOWL, horizon=40, control=control)
+        try:
+            assert env.action_space.shape == (action_size(control),)
+            env.reset(seed=0)
+            rng = np.random.default_rng(0)
+            worst = 0.0
+            for _ in range(40):
+                env.step(rng.uniform(-1.0, 1.0, size=env.action_space.shape))
+                approach = _approach(env.scene.data.site_xmat[env.scene.index.eef_site_id])
+                worst = max(worst, float(np.degrees(np.arccos(np.clip(approach @ DOWN, -1, 1)))))
+            tilts[control] = worst
+            with pytest.raises(ValueError, match="shape"):
+                env.step(np.zeros(12 - action_size(control)))
+        finally:
+            env.close()
+    assert tilts["pose"] > 30.0
+    assert tilts["top-down"] < 8.0
