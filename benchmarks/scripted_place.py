@@ -9,9 +9,10 @@ speed with the fingers closed. With ``--release H`` the fingers open once the ob
 is within H m of the support's top (and stay open); without it the object is held until the
 goal holds. Success is the stage's own goal at its target (an `On` literal names the object
 and the support). Also reports the object's tilt at the start (the cosine between its z axis
-and the world's): a hold in which the object hangs tilted is one the policy must correct.
+and the world's) and the gripper's (its approach axis from straight down): a hold in which the
+object hangs tilted is one the policy must correct. Actions follow the plan's control mode.
 
-    python3 benchmarks/scripted_place.py runs/bench_bowl_v5/leacl-s0 --stage place_bowl
+    python3 benchmarks/scripted_place.py runs/bench_bowl_v4/leacl-s0 --stage place_bowl
 """
 
 from __future__ import annotations
@@ -85,7 +86,7 @@ def main() -> None:
     obj_body = resolver.entity_body(obj)
     goal_only = Instance(goal=target.goal, start="previous")
     rng = np.random.default_rng(0)
-    placed, tilts, swing = 0, [], []
+    placed, tilts, swing, wrist = 0, [], [], []
     for i in range(args.episodes):
         if args.constructed:
             scene_env.reset(seed=i, options={"instance": replace(target, start="reset")})
@@ -95,6 +96,8 @@ def main() -> None:
         data = scene.data
         tilts.append(float(data.xmat[obj_body].reshape(3, 3)[2, 2]))
         swing.append(float(np.linalg.norm(data.cvel[obj_body][:3])))
+        approach = data.site_xmat[scene.index.eef_site_id].reshape(3, 3)[:, 2]
+        wrist.append(float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))))
         released = False
         for step in range(stage.horizon):
             error = support_box.position(data)[:2] - obj_box.position(data)[:2]
@@ -122,7 +125,9 @@ def main() -> None:
     line = (f"- {args.run.name}, {args.stage}: a scripted place ({waited}align within "
             f"{args.align} m, lower, {mode}) reaches the goal from {placed}/{args.episodes} "
             f"{starts} ({placed / args.episodes:.0%}); object tilt cos at the start: median "
-            f"{np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9; "
+            f"{np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9 (median "
+            f"{np.degrees(np.arccos(np.median(tilt))):.0f}°); gripper tilt from pointing down: "
+            f"median {np.median(wrist):.0f}°; "
             f"angular speed at the start: median {np.median(swing):.2f} rad/s; checkpoint "
             f"{ckpt.name} ({progress['steps']:,} env steps, grasp rule {plan.grasp_rule})")
     report(line, args.out, "benchmarks/scripted_place.py")
