@@ -135,3 +135,13 @@ def test_the_grasp_rule_defaults_to_contact_round_trips_and_is_checked(drawer_da
     assert load_plan(save_plan(pinch, tmp_path / "plan.yaml")).grasp_rule == "pinch"
     (problem,) = problems_of({**drawer_data, "grasp": "squeeze"})
     assert problem.startswith("grasp") and "'contact' or 'pinch'" in problem, problem
+
+
+def test_the_control_mode_defaults_to_pose_round_trips_and_is_checked(drawer_data, tmp_path):
+    assert plan_from_dict(drawer_data).control == "pose"
+    assert "control" not in yaml.safe_load(dump_plan(plan_from_dict(drawer_data)))
+    top_down = plan_from_dict({**drawer_data, "control": "top-down"})
+    assert top_down.control == "top-down"
+    assert load_plan(save_plan(top_down, tmp_path / "plan.yaml")).control == "top-down"
+    (problem,) = problems_of({**drawer_data, "control": "joints"})
+    assert problem.startswith("control") and "'pose' or 'top-down'" in problem, problem

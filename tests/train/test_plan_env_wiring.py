@@ -1,4 +1,5 @@
-"""The plan's grasp rule reaches every env a run builds: training, stage checks, chains."""
+"""The plan's grasp rule and control mode reach every env a run builds: training, stage checks,
+chains."""
 
 from __future__ import annotations
 
@@ -16,16 +17,19 @@ pytestmark = pytest.mark.sim
 BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
 
 
-def test_a_pinch_plans_envs_judge_grasps_by_pinch():
+def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
     plan = load_plan(builtin_plan_for(BOWL))
-    assert plan.grasp_rule == "pinch"
+    assert (plan.grasp_rule, plan.control) == ("pinch", "top-down")
     stages = stages_for(plan, "leacl")
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
     env = EnvArgs.for_plan(plan, 10, 4).build()
     try:
-        for scene in (evaluator.env.scene, env.unwrapped.scene):
+        for libero_env in (evaluator.env, env.unwrapped):
+            scene = libero_env.scene
             assert scene.grasp_rule == "pinch"
             assert sampler_for(scene).resolver.grasp_rule == "pinch"
+            assert libero_env.control == "top-down"
+            assert libero_env.action_space.shape == (5,)
     finally:
         evaluator.close()
         env.close()
