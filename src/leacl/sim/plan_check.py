@@ -25,11 +25,15 @@ ROLLOUT_STEPS = 20
 
 
 class PlanChecker:
-    """Checks subtasks of plans for one scene; holds one env (build cost ~1 s), ``close()`` it."""
+    """Checks subtasks of plans for one scene; holds one env (build cost ~1 s), ``close()`` it.
+    ``grasp_rule`` and ``control``: those of the plans it checks (`Plan.grasp_rule`,
+    `Plan.control`)."""
 
     def __init__(self, bddl: str, *, seeds: Sequence[int] = SEEDS,
-                 rollout_steps: int = ROLLOUT_STEPS):
-        self.env = LiberoEnv(bddl, horizon=rollout_steps + 1)
+                 rollout_steps: int = ROLLOUT_STEPS, grasp_rule: str = "contact",
+                 control: str = "pose"):
+        self.env = LiberoEnv(bddl, horizon=rollout_steps + 1, grasp_rule=grasp_rule,
+                             control=control)
         self.seeds = tuple(seeds)
         self.rollout_steps = rollout_steps
 
@@ -74,7 +78,7 @@ class PlanChecker:
             holds.append(bool(info["is_success"]))
             for _ in range(self.rollout_steps):
                 _, _, terminated, truncated, step_info = self.env.step(
-                    rng.uniform(-1.0, 1.0, 7).astype(np.float32))
+                    rng.uniform(-1.0, 1.0, self.env.action_space.shape).astype(np.float32))
                 if step_info.get("sim_unstable"):
                     findings.append(f"the simulation became unstable within "
                                     f"{self.rollout_steps} random steps (initial state {seed})")
