@@ -19,21 +19,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
+from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
-from leacl.plan import instantiate, load_plan
 from leacl.sim.samplers.sampler import InitSampler
-from leacl.spec import format_formula
-from leacl.spec.instance import Instance
 from leacl.spec.model import Name, atoms
-from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
-from leacl.train.curriculum import Curriculum
-from leacl.train.episode_env import EnvArgs
-from leacl.train.stages import stages_for
 
 FULL_SPEED = 0.05
 """Position error (m) at which the scripted controller commands a full-scale action."""
@@ -41,9 +33,7 @@ FULL_SPEED = 0.05
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, help="a run directory with checkpoints")
-    parser.add_argument("--stage", required=True, help="the place subtask's name")
-    parser.add_argument("--episodes", type=int, default=30)
+    add_arguments(parser, "place")
     parser.add_argument("--align", type=float, default=0.01,
                         help="xy error (m) below which the object is lowered")
     parser.add_argument("--release", type=float, default=None,
@@ -51,55 +41,28 @@ def main() -> None:
                              "above the support's top (default: never open)")
     parser.add_argument("--wait", type=int, default=0,
                         help="steps to hold still, fingers closed, before moving")
-    parser.add_argument("--constructed", action="store_true",
-                        help="start instead from the stage's init literals built by the "
-                             "samplers on LIBERO's initial states (a constructed hold)")
-    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    plan = load_plan(args.run / "plan.yaml")
-    stages = stages_for(plan, "leacl")
-    names = [s.name for s in stages]
-    if args.stage not in names[1:]:
-        sys.exit(f"error: --stage must name a subtask after the first; the plan has {names}")
-    k = names.index(args.stage)
-    stage = stages[k]
-    target = instantiate(stage.subtask)
-    on = [a for a in atoms(target.goal) if a.predicate == "On"]
+    starts = scripted_starts(args)
+    on = [a for a in atoms(starts.target.goal) if a.predicate == "On"]
     if not on:
         sys.exit(f"error: {args.stage}'s goal has no On literal to place by")
     obj, support = (Name(str(getattr(arg, "text", arg))) for arg in on[0].args[:2])
-    ckpt = latest_checkpoint(args.run, [])
-    if ckpt is None:
-        sys.exit(f"error: {args.run} has no complete checkpoint")
-    curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
-                            replay_fraction=0.0, start_buffer=10**6)
-    state, buffers, progress = read_checkpoint(ckpt)
-    curriculum.load_state_dict(state, buffers)
-    pool = curriculum.buffers[k - 1]
-    if not pool:
-        sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
-    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
-    scene_env = env.env.unwrapped
+    scene_env = starts.scene_env
     scene = scene_env.scene
     resolver = InitSampler(scene).resolver
     obj_box, support_box = resolver.place(obj).box, resolver.place(support).box
     obj_body = resolver.entity_body(obj)
-    goal_only = Instance(goal=target.goal, start="previous")
     rng = np.random.default_rng(0)
     placed, tilts, swing, wrist = 0, [], [], []
     for i in range(args.episodes):
-        if args.constructed:
-            scene_env.reset(seed=i, options={"instance": replace(target, start="reset")})
-        else:
-            start = pool[int(rng.integers(len(pool)))]
-            scene_env.reset(seed=i, options={"sim_state": start, "instance": goal_only})
+        starts.reset(i, rng)
         data = scene.data
         tilts.append(float(data.xmat[obj_body].reshape(3, 3)[2, 2]))
         swing.append(float(np.linalg.norm(data.cvel[obj_body][:3])))
         approach = data.site_xmat[scene.index.eef_site_id].reshape(3, 3)[:, 2]
         wrist.append(float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))))
         released = False
-        for step in range(stage.horizon):
+        for step in range(starts.stage.horizon):
             error = support_box.position(data)[:2] - obj_box.position(data)[:2]
             gap = float(obj_box.aabb(data)[0][2] - support_box.aabb(data)[1][2])
             action = np.zeros(scene_env.action_space.shape, dtype=np.float32)
@@ -115,21 +78,20 @@ def main() -> None:
             if scene_env.step(action)[4]["is_success"]:
                 placed += 1
                 break
-    env.close()
+    starts.env.close()
     waited = f"wait {args.wait} steps, " if args.wait else ""
     mode = (f"released {args.release} m above the support" if args.release is not None
             else "held until the goal holds")
     tilt = np.array(tilts)
-    starts = (f"holds constructed by the samplers ({', '.join(map(format_formula, target.init))})"
-              if args.constructed else f"{names[k - 1]} end states")
     line = (f"- {args.run.name}, {args.stage}: a scripted place ({waited}align within "
             f"{args.align} m, lower, {mode}) reaches the goal from {placed}/{args.episodes} "
-            f"{starts} ({placed / args.episodes:.0%}); object tilt cos at the start: median "
-            f"{np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9 (median "
+            f"{starts.description} ({placed / args.episodes:.0%}); object tilt cos at the start: "
+            f"median {np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9 (median "
             f"{np.degrees(np.arccos(np.median(tilt))):.0f}°); gripper tilt from pointing down: "
-            f"median {np.median(wrist):.0f}°; "
-            f"angular speed at the start: median {np.median(swing):.2f} rad/s; checkpoint "
-            f"{ckpt.name} ({progress['steps']:,} env steps, grasp rule {plan.grasp_rule})")
+            f"median {np.median(wrist):.0f}°; angular speed at the start: median "
+            f"{np.median(swing):.2f} rad/s; checkpoint {starts.checkpoint.name} "
+            f"({starts.steps:,} env steps, grasp rule {starts.plan.grasp_rule}, control "
+            f"{starts.plan.control})")
     report(line, args.out, "benchmarks/scripted_place.py")
 
 

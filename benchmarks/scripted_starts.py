@@ -1,0 +1,105 @@
+"""The starts a scripted controller runs a subtask from, for scripted_lift.py and scripted_place.py.
+
+A run's newest checkpoint gives the start-state buffer of the subtask before the one asked for
+(the end states in which that subtask succeeded at its target: what this one trains from); with
+``constructed`` the subtask's init literals are built by the samplers on LIBERO's initial
+states instead (a constructed hold).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from leacl.plan import instantiate, load_plan
+from leacl.plan.plan import Plan
+from leacl.spec.instance import Instance
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.curriculum import Curriculum
+from leacl.train.episode_env import EnvArgs
+from leacl.train.stages import Stage, stages_for
+
+
+def add_arguments(parser: argparse.ArgumentParser, what: str) -> None:
+    """The arguments every scripted check takes; ``what``: the subtask's kind ("lift")."""
+    parser.add_argument("run", type=Path, help="a run directory with checkpoints")
+    parser.add_argument("--stage", required=True, help=f"the {what} subtask's name")
+    parser.add_argument("--episodes", type=int, default=30)
+    parser.add_argument("--constructed", action="store_true",
+                        help="start instead from the stage's init literals built by the "
+                             "samplers on LIBERO's initial states (a constructed hold)")
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+
+
+@dataclass
+class ScriptedStarts:
+    """One subtask of a run, its target instance, its starts and an env to run them on."""
+
+    plan: Plan
+    names: list[str]
+    stage: Stage
+    target: Instance
+    checkpoint: Path
+    steps: int
+    pool: Any
+    env: Any
+    """The plan's `EpisodeEnv` (its control mode and grasp rule)."""
+    constructed: bool
+
+    @property
+    def scene_env(self) -> Any:
+        return self.env.env.unwrapped
+
+    @property
+    def previous(self) -> str:
+        return self.names[self.names.index(self.stage.name) - 1]
+
+    @property
+    def description(self) -> str:
+        """What the starts are, for a result line."""
+        from leacl.spec import format_formula
+
+        if self.constructed:
+            literals = ", ".join(map(format_formula, self.target.init))
+            return f"holds constructed by the samplers ({literals})"
+        return f"{self.previous} end states"
+
+    def reset(self, i: int, rng: np.random.Generator) -> None:
+        """Start episode ``i``: a buffer state drawn with ``rng``, or a constructed hold on
+        initial state ``i``; the goal is the subtask's at its target."""
+        if self.constructed:
+            self.scene_env.reset(seed=i, options={"instance": replace(self.target,
+                                                                      start="reset")})
+        else:
+            start = self.pool[int(rng.integers(len(self.pool)))]
+            goal_only = Instance(goal=self.target.goal, start="previous")
+            self.scene_env.reset(seed=i, options={"sim_state": start, "instance": goal_only})
+
+
+def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
+    """The starts of ``args.stage`` in ``args.run``; exits with a message on bad input."""
+    plan = load_plan(args.run / "plan.yaml")
+    stages = stages_for(plan, "leacl")
+    names = [s.name for s in stages]
+    if args.stage not in names[1:]:
+        sys.exit(f"error: --stage must name a subtask after the first; the plan has {names}")
+    k = names.index(args.stage)
+    ckpt = latest_checkpoint(args.run, [])
+    if ckpt is None:
+        sys.exit(f"error: {args.run} has no complete checkpoint")
+    curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
+                            replay_fraction=0.0, start_buffer=10**6)
+    state, buffers, progress = read_checkpoint(ckpt)
+    curriculum.load_state_dict(state, buffers)
+    pool = curriculum.buffers[k - 1]
+    if not pool and not args.constructed:
+        sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
+    stage = stages[k]
+    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
+    return ScriptedStarts(plan, names, stage, instantiate(stage.subtask), ckpt,
+                          int(progress["steps"]), pool, env, args.constructed)
