@@ -7,6 +7,7 @@ import copy
 import pytest
 import yaml
 
+from leacl.fileio import read_yaml
 from leacl.plan import (
     PlanError,
     builtin_plan_for,
@@ -16,6 +17,7 @@ from leacl.plan import (
     plan_from_dict,
     save_plan,
 )
+from leacl.plan.plan import CARRYING_SETTINGS, carries_objects, with_carrying_settings
 from leacl.spec.model import Atom, Name, Number
 from leacl.spec.validate import validate
 
@@ -145,3 +147,17 @@ def test_the_control_mode_defaults_to_pose_round_trips_and_is_checked(drawer_dat
     assert load_plan(save_plan(top_down, tmp_path / "plan.yaml")).control == "top-down"
     (problem,) = problems_of({**drawer_data, "control": "joints"})
     assert problem.startswith("control") and "'pose' or 'top-down'" in problem, problem
+
+
+def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
+    bowl = read_yaml(builtin_plan_for("libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate"
+                                      ".bddl"))
+    unset = {k: v for k, v in bowl.items() if k not in CARRYING_SETTINGS}
+    plan = with_carrying_settings(unset, "<test>")
+    assert carries_objects(plan)
+    assert (plan.grasp_rule, plan.control) == ("pinch", "top-down")
+    drawer = with_carrying_settings(drawer_data, "<test>")
+    assert not carries_objects(drawer)
+    assert (drawer.grasp_rule, drawer.control) == ("contact", "pose")
+    chosen = with_carrying_settings({**unset, "control": "pose"}, "<test>")
+    assert (chosen.grasp_rule, chosen.control) == ("contact", "pose")  # the author's choice

@@ -4,6 +4,8 @@ target:
   bddl: libero_10/KITCHEN_SCENE3_turn_on_the_stove_and_put_the_moka_pot_on_it.bddl
   language: turn on the stove and put the moka pot on it
   goal: null
+grasp: pinch
+control: top-down
 subtasks:
 - name: reach_stove_knob
   text: Move the gripper close to flat_stove_1_knob_region, the knob of flat_stove_1.

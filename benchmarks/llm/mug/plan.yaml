@@ -4,6 +4,8 @@ target:
   bddl: libero_10/KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it.bddl
   language: put the yellow and white mug in the microwave and close it
   goal: null
+grasp: pinch
+control: top-down
 subtasks:
 - name: reach_mug
   text: Move the gripper close to white_yellow_mug_1 on kitchen_table_white_yellow_mug_init_region.

@@ -37,7 +37,13 @@ from leacl.author.schemas import (
     SPEC_SCHEMA,
     SPEC_SCHEMA_NAME,
 )
-from leacl.plan.plan import PLAN_VERSION, Plan, PlanError, plan_from_dict
+from leacl.plan.plan import (
+    PLAN_VERSION,
+    Plan,
+    PlanError,
+    plan_from_dict,
+    with_carrying_settings,
+)
 from leacl.plan.schema import CONTROL_FREQ
 from leacl.spec.diagnostics import Diagnostic, Severity
 from leacl.spec.model import Atom, Formula, Problem, Variable, atoms, substitute, variables
@@ -183,7 +189,7 @@ class _Author:
             entries.append(self._meta_task(index, draft, entries) if draft.slots
                            else draft.as_plan_entry())
         try:
-            return plan_from_dict(self._plan_dict(entries), source="<llm plan>")
+            return with_carrying_settings(self._plan_dict(entries), "<llm plan>")
         except PlanError as err:  # each stage was checked; a failure here is a bug of ours
             raise AuthoringError("plan", "the assembled plan", err.problems, 0,
                                  reason="the assembled plan does not validate") from err

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from leacl.author.scene_description import load_scene
-from leacl.plan.plan import PLAN_VERSION, Plan, Subtask, plan_from_dict
+from leacl.plan.plan import PLAN_VERSION, Plan, Subtask, with_carrying_settings
 from leacl.spec.model import Atom, Formula, Name, Problem, conjuncts
 from leacl.spec.printer import format_formula
 from leacl.spec.validate import SceneNames
@@ -169,7 +169,7 @@ def _plan(goal: str, bddl_ref: str, subtasks: Sequence[_Subtask]) -> Plan:
     data = {"version": PLAN_VERSION, "author": "offline",
             "target": {"bddl": bddl_ref, "language": goal},
             "subtasks": [s.entry(first=i == 0) for i, s in enumerate(subtasks)]}
-    return plan_from_dict(data, source="<offline plan>")
+    return with_carrying_settings(data, "<offline plan>")
 
 
 def _goal_literals(goal: Formula, where: str) -> list[Atom]:

@@ -23,7 +23,7 @@ from leacl.plan.schema import ParamSpec, PlanSpec, SubtaskSpec
 from leacl.spec.catalogue import catalogue
 from leacl.spec.diagnostics import Severity
 from leacl.spec.instance import Instance
-from leacl.spec.model import Formula, Problem, substitute, variables
+from leacl.spec.model import Formula, Problem, atoms, substitute, variables
 from leacl.spec.reader import load, parse_formula
 from leacl.spec.validate import validate
 from leacl.teachers.space import Dim, TaskSpace
@@ -83,6 +83,30 @@ class Plan:
     def control(self) -> str:
         """What the policy's action commands in this plan's episodes (`LiberoEnv(control=...)`)."""
         return self.spec.control
+
+
+CARRYING_PREDICATES = frozenset({"Lift", "Align", "Proximity"})
+"""Predicates of an object held away from its support: a plan that uses one carries objects."""
+
+CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
+"""The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
+and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
+
+
+def carries_objects(plan: Plan) -> bool:
+    """Whether a subtask's goal or init literals hold an object away from its support."""
+    return any(atom.predicate in CARRYING_PREDICATES
+               for sub in plan.subtasks for formula in (sub.goal, *sub.init)
+               for atom in atoms(formula))
+
+
+def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
+    """The plan of ``data`` (an author's plan dict), with `CARRYING_SETTINGS` when it carries
+    objects and the dict leaves them unset."""
+    plan = plan_from_dict(data, source=source)
+    if not carries_objects(plan) or any(key in data for key in CARRYING_SETTINGS):
+        return plan
+    return plan_from_dict({**data, **CARRYING_SETTINGS}, source=source)
 
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:

@@ -4,6 +4,8 @@ target:
   bddl: libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl
   language: put the white bowl on the plate
   goal: null
+grasp: pinch
+control: top-down
 subtasks:
 - name: reach_bowl
   text: Move the gripper close to white_bowl_1, which sits on microwave_1_top_side.

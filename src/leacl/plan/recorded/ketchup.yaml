@@ -4,6 +4,8 @@ target:
   bddl: libero_90/LIVING_ROOM_SCENE1_pick_up_the_ketchup_and_put_it_in_the_basket.bddl
   language: pick up the ketchup and put it in the basket
   goal: null
+grasp: pinch
+control: top-down
 subtasks:
 - name: reach_ketchup
   text: Move the gripper close to ketchup_1_grasp_region, the grasp region of ketchup_1.
