@@ -1,7 +1,8 @@
 """The starts a scripted controller runs a subtask from, for scripted_lift.py and scripted_place.py.
 
 A run's newest checkpoint gives the start-state buffer of the subtask before the one asked for
-(the end states in which that subtask succeeded at its target: what this one trains from); with
+(the end states in which that subtask succeeded at its target: what this one trains from),
+drawn uniformly whatever the run's ``start_half_life``; with
 ``constructed`` the subtask's init literals are built by the samplers on LIBERO's initial
 states instead (a constructed hold).
 """

@@ -54,6 +54,7 @@ def random_rate(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int) ->
     """Env steps/s of the plan's scene under random actions: one in-process `LiberoEnv`
     (n_envs=1) or the trainer's worker layout; episodes of the plan's longest subtask horizon
     from LIBERO's init states (the physics rate, as `leacl sim bench` measures it)."""
+    from leacl.sim.actions import action_size
     from leacl.sim.env import LiberoEnv
     from leacl.sim.vec_env import make_libero_vec_env
 
@@ -61,9 +62,11 @@ def random_rate(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int) ->
     horizon = max(s.spec.horizon for s in plan.subtasks)
     rng = np.random.default_rng(0)
     lockstep = max(steps // n_envs, 1)
-    actions = rng.uniform(-1, 1, (lockstep + 10, n_envs, 7)).astype(np.float32)
+    actions = rng.uniform(-1, 1, (lockstep + 10, n_envs, action_size(plan.control)))
+    actions = actions.astype(np.float32)
+    settings = {"grasp_rule": plan.grasp_rule, "control": plan.control}
     if n_envs == 1:
-        env = LiberoEnv(str(plan.bddl_path), horizon=horizon)
+        env = LiberoEnv(str(plan.bddl_path), horizon=horizon, **settings)
         env.reset(seed=0)
         try:
             for a in actions[:10]:
@@ -77,7 +80,7 @@ def random_rate(plan_ref: str, n_envs: int, envs_per_worker: int, steps: int) ->
         finally:
             env.close()
     venv = make_libero_vec_env(n_envs, envs_per_worker, bddl=str(plan.bddl_path),
-                               horizon=horizon)
+                               horizon=horizon, **settings)
     try:
         venv.reset()
         for a in actions[:10]:

@@ -111,7 +111,8 @@ def test_a_failing_check_tries_the_fallbacks_then_reports_every_finding():
     key = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
     seen: list[tuple[str, tuple[str, ...]]] = []
 
-    def refuse_grasps(sub):
+    def refuse_grasps(sub, plan):
+        assert (plan.grasp_rule, plan.control) == ("pinch", "top-down")  # it carries the bowl
         seen.append((sub.name, sub.spec.init))
         return [f"{sub.name}: blocked"] if sub.name.startswith("grasp") else []
 
@@ -128,7 +129,7 @@ def test_the_last_resort_starts_where_the_previous_subtask_ends():
     start literal and init slots (it starts from the previous subtask's end states)."""
     key = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
 
-    def refuse_constructed_places(sub):
+    def refuse_constructed_places(sub, plan):
         blocked = sub.name == "place_white_bowl" and sub.spec.init
         return [f"{sub.name}: blocked"] if blocked else []
 

@@ -160,4 +160,4 @@ def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
     assert not carries_objects(drawer)
     assert (drawer.grasp_rule, drawer.control) == ("contact", "pose")
     chosen = with_carrying_settings({**unset, "control": "pose"}, "<test>")
-    assert (chosen.grasp_rule, chosen.control) == ("contact", "pose")  # the author's choice
+    assert (chosen.grasp_rule, chosen.control) == ("pinch", "pose")  # the author's choice kept

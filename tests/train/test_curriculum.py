@@ -126,7 +126,7 @@ def test_start_half_life_draws_recent_starts_more_often(plan):
     assert ages.min() >= 0 and ages.max() <= n - 1
     newest, at_half_life = np.mean(ages < 10), np.mean((ages >= 50) & (ages < 60))
     assert at_half_life / newest == pytest.approx(0.5, abs=0.08)
-    assert np.mean(ages >= 300) < 0.03  # beyond six half-lives: ~1.6 %
+    assert np.mean(ages >= 300) < 0.03  # beyond six half-lives: ~1.2 %
     uniform = make(plan)
     ages = np.array([n - 1 - uniform.start_index(n) for _ in range(draws)])
     assert np.mean(ages >= 300) == pytest.approx(0.25, abs=0.02)

@@ -44,7 +44,7 @@ _TABLES = ("table", "floor")
 without a reference."""
 
 
-SubtaskCheck = Callable[[Subtask], list[str]]
+SubtaskCheck = Callable[[Subtask, Plan], list[str]]
 """A simulator check of one subtask (``leacl.sim.plan_check.PlanChecker.check_subtask``):
 findings, one line each; [] passes."""
 
@@ -147,7 +147,7 @@ def author_offline(goal: str, scene_bddl: str | Path, *,
         return plan
     findings: list[str] = []
     for i, draft in enumerate(list(subtasks)):
-        found = check(plan.subtasks[i])
+        found = check(plan.subtasks[i], plan)
         last_resort = draft.without_start()
         for fallback in [*draft.fallbacks, *([last_resort] if last_resort else [])]:
             if not found:
@@ -155,7 +155,7 @@ def author_offline(goal: str, scene_bddl: str | Path, *,
             fallback.name = draft.name
             subtasks[i] = fallback
             plan = _plan(goal, bddl_ref, subtasks)
-            found = check(plan.subtasks[i])
+            found = check(plan.subtasks[i], plan)
         findings += found
     if findings:
         raise OfflineAuthorError(

@@ -121,18 +121,28 @@ def _responder(manual: bool, exchange: Path | None) -> Any:
 @contextmanager
 def _spec_checker(scene: str, enabled: bool) -> Iterator[Any]:
     """The LLM author's simulator hook: a spec at its target values must build and stay
-    stable on LIBERO's initial states (None when disabled)."""
+    stable on LIBERO's initial states (None when disabled); one that carries an object is
+    checked under `CARRYING_SETTINGS`, which the author then writes into the plan."""
     if not enabled:
         yield None
         return
     from leacl.author.scene_description import load_scene
+    from leacl.plan.plan import CARRYING_SETTINGS, formulas_carry
     from leacl.sim.plan_check import PlanChecker
     from leacl.spec.instance import Instance
 
     scene_init = len(load_scene(scene)[1].init)
+
+    def check(problem: Any) -> list[str]:
+        instance = Instance(goal=problem.goal, init=problem.init[scene_init:])
+        carried = formulas_carry((instance.goal, *instance.init))
+        return checker.check_instance(
+            instance, goal_may_hold=True,
+            grasp_rule=CARRYING_SETTINGS["grasp"] if carried else "contact",
+            control=CARRYING_SETTINGS["control"] if carried else "pose")
+
     with PlanChecker(scene) as checker:
-        yield lambda problem: checker.check_instance(
-            Instance(goal=problem.goal, init=problem.init[scene_init:]), goal_may_hold=True)
+        yield check
 
 
 def _write_offline(goal: str, scene: str, out: Path, sim_check: bool) -> None:

@@ -9,7 +9,7 @@ task-language validator against the target scene, so a plan that loads can be tr
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
@@ -86,27 +86,31 @@ class Plan:
 
 
 CARRYING_PREDICATES = frozenset({"Lift", "Align", "Proximity"})
-"""Predicates of an object held away from its support: a plan that uses one carries objects."""
+"""Predicates of an object held away from its support (a grasped drawer handle is not carried)."""
 
 CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 """The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
 
+def formulas_carry(formulas: Iterable[Formula]) -> bool:
+    """Whether any of ``formulas`` holds an object away from its support."""
+    return any(atom.predicate in CARRYING_PREDICATES
+               for formula in formulas for atom in atoms(formula))
+
+
 def carries_objects(plan: Plan) -> bool:
     """Whether a subtask's goal or init literals hold an object away from its support."""
-    return any(atom.predicate in CARRYING_PREDICATES
-               for sub in plan.subtasks for formula in (sub.goal, *sub.init)
-               for atom in atoms(formula))
+    return formulas_carry(f for sub in plan.subtasks for f in (sub.goal, *sub.init))
 
 
 def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
-    """The plan of ``data`` (an author's plan dict), with `CARRYING_SETTINGS` when it carries
-    objects and the dict leaves them unset."""
+    """The plan of ``data`` (an author's plan dict); when it carries objects, each of
+    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in."""
     plan = plan_from_dict(data, source=source)
-    if not carries_objects(plan) or any(key in data for key in CARRYING_SETTINGS):
+    if not carries_objects(plan) or all(key in data for key in CARRYING_SETTINGS):
         return plan
-    return plan_from_dict({**data, **CARRYING_SETTINGS}, source=source)
+    return plan_from_dict({**CARRYING_SETTINGS, **data}, source=source)
 
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:

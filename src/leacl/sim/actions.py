@@ -50,13 +50,15 @@ def levelling_rotation(eef_xmat: np.ndarray) -> np.ndarray:
 def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray) -> np.ndarray:
     """The 7-number OSC_POSE action that ``action`` (the policy's, under ``control``) commands
     when the end effector's site frame is ``eef_xmat``. ``top-down``: position and gripper as
-    given, roll/pitch from :func:`levelling_rotation` (clipped to one step's ±0.5 rad), yaw as
-    given."""
+    given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one step's
+    0.5 rad), yaw as given; the controller turns by the combined axis-angle, so a large tilt
+    levels over a few steps."""
     if checked_control(control) == "pose":
         return action
     full = np.empty(7, dtype=np.float64)
     full[:3] = action[:3]
-    full[3:5] = np.clip(levelling_rotation(eef_xmat)[:2] / OSC_ROT_SCALE, -1.0, 1.0)
+    level = levelling_rotation(eef_xmat)[:2] / OSC_ROT_SCALE
+    full[3:5] = level / max(1.0, float(np.linalg.norm(level)))
     full[5] = action[3]
     full[6] = action[4]
     return full

@@ -25,20 +25,29 @@ ROLLOUT_STEPS = 20
 
 
 class PlanChecker:
-    """Checks subtasks of plans for one scene; holds one env (build cost ~1 s), ``close()`` it.
-    ``grasp_rule`` and ``control``: those of the plans it checks (`Plan.grasp_rule`,
-    `Plan.control`)."""
+    """Checks subtasks of plans for one scene; holds one env per grasp rule and control mode
+    it was asked for (build cost ~1 s each), ``close()`` it. A subtask is checked under its
+    plan's settings (`Plan.grasp_rule`, `Plan.control`), an instance under the ones given."""
 
     def __init__(self, bddl: str, *, seeds: Sequence[int] = SEEDS,
-                 rollout_steps: int = ROLLOUT_STEPS, grasp_rule: str = "contact",
-                 control: str = "pose"):
-        self.env = LiberoEnv(bddl, horizon=rollout_steps + 1, grasp_rule=grasp_rule,
-                             control=control)
+                 rollout_steps: int = ROLLOUT_STEPS):
+        self.bddl = bddl
         self.seeds = tuple(seeds)
         self.rollout_steps = rollout_steps
+        self._envs: dict[tuple[str, str], LiberoEnv] = {}
+
+    def env(self, grasp_rule: str = "contact", control: str = "pose") -> LiberoEnv:
+        """The scene's env under these settings (built on first use)."""
+        key = (grasp_rule, control)
+        if key not in self._envs:
+            self._envs[key] = LiberoEnv(self.bddl, horizon=self.rollout_steps + 1,
+                                        grasp_rule=grasp_rule, control=control)
+        return self._envs[key]
 
     def close(self) -> None:
-        self.env.close()
+        for env in self._envs.values():
+            env.close()
+        self._envs.clear()
 
     def __enter__(self) -> PlanChecker:
         return self
@@ -48,9 +57,10 @@ class PlanChecker:
 
     def check_plan(self, plan: Plan) -> list[str]:
         """Findings for every subtask of ``plan`` (empty: it passes)."""
-        return [finding for sub in plan.subtasks for finding in self.check_subtask(sub)]
+        return [finding for sub in plan.subtasks for finding in self.check_subtask(sub, plan)]
 
-    def check_subtask(self, sub: Subtask) -> list[str]:
+    def check_subtask(self, sub: Subtask, plan: Plan) -> list[str]:
+        """Findings for ``sub``, a subtask of ``plan``, at both ends of its ladder."""
         ladder = sub.spec.ladder
         rungs = {"easy end": dict(ladder[0]), "target": dict(ladder[-1])} if ladder else {
             "target": {}}
@@ -58,27 +68,30 @@ class PlanChecker:
         for label, values in rungs.items():
             where = f"subtask '{sub.name}' at its {label}" + (f" {values}" if values else "")
             found = self.check_instance(instantiate(sub, values),
-                                        goal_may_hold=label != "target" or not sub.spec.params)
+                                        goal_may_hold=label != "target" or not sub.spec.params,
+                                        grasp_rule=plan.grasp_rule, control=plan.control)
             findings += [f"{where}: {f}" for f in found]
         return findings
 
-    def check_instance(self, instance: Instance, *, goal_may_hold: bool = False) -> list[str]:
+    def check_instance(self, instance: Instance, *, goal_may_hold: bool = False,
+                       grasp_rule: str = "contact", control: str = "pose") -> list[str]:
         """Findings for one instance: an unbuildable start (the sampler's reason), a goal that
         already holds at every start (unless ``goal_may_hold``: a subtask without parameters
         is judged by its chained start alone, which LIBERO's initial states cannot show), an
         unstable rollout."""
+        env = self.env(grasp_rule, control)
         findings: list[str] = []
         holds = []
         rng = np.random.default_rng(0)
         for seed in self.seeds:
             try:
-                _, info = self.env.reset(seed=seed, options={"instance": instance})
+                _, info = env.reset(seed=seed, options={"instance": instance})
             except ConstructionError as err:
                 return [f"its start cannot be built: {err}"]
             holds.append(bool(info["is_success"]))
             for _ in range(self.rollout_steps):
-                _, _, terminated, truncated, step_info = self.env.step(
-                    rng.uniform(-1.0, 1.0, self.env.action_space.shape).astype(np.float32))
+                _, _, terminated, truncated, step_info = env.step(
+                    rng.uniform(-1.0, 1.0, env.action_space.shape).astype(np.float32))
                 if step_info.get("sim_unstable"):
                     findings.append(f"the simulation became unstable within "
                                     f"{self.rollout_steps} random steps (initial state {seed})")

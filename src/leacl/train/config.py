@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal
@@ -103,8 +104,9 @@ class TrainConfig:
             value = getattr(self, name)
             if value is not None and int(value) < 1:
                 raise ValueError(f"{name} must be >= 1 or null, got {value}")
-        if not self.start_half_life >= 0.0:
-            raise ValueError(f"start_half_life must be >= 0, got {self.start_half_life}")
+        if not (self.start_half_life >= 0.0 and math.isfinite(self.start_half_life)):
+            raise ValueError(f"start_half_life must be a finite number >= 0, got "
+                             f"{self.start_half_life}")
         if not self.handoff_weight >= 0.0:
             raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:
