@@ -34,7 +34,7 @@ FULL_SPEED = 0.05
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_arguments(parser, "place")
-    parser.add_argument("--align", type=float, default=0.01,
+    parser.add_argument("--align", type=float, default=0.02,
                         help="xy error (m) below which the object is lowered")
     parser.add_argument("--release", type=float, default=None,
                         help="open the fingers once the object's bottom is this close (m) "
