@@ -10,7 +10,7 @@ task-language validator against the target scene, so a plan that loads can be tr
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -108,9 +108,10 @@ def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
     """The plan of ``data`` (an author's plan dict); when it carries objects, each of
     `CARRYING_SETTINGS` that ``data`` leaves unset is filled in."""
     plan = plan_from_dict(data, source=source)
-    if not carries_objects(plan) or all(key in data for key in CARRYING_SETTINGS):
+    unset = {key: value for key, value in CARRYING_SETTINGS.items() if key not in data}
+    if not unset or not carries_objects(plan):
         return plan
-    return plan_from_dict({**CARRYING_SETTINGS, **data}, source=source)
+    return replace(plan, spec=plan.spec.model_copy(update=unset))
 
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:

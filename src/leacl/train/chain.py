@@ -118,13 +118,12 @@ class ChainedEvaluator:
 
     def __init__(self, plan: Plan, stages: list[Stage], encoder: GoalEncoder, *,
                  render: bool = False) -> None:
-        from leacl.sim.env import LiberoEnv
         from leacl.sim.instances import InstanceApplier
+        from leacl.train.episode_env import EnvArgs
 
         self.horizon = plan.total_horizon
-        self.env = LiberoEnv(str(plan.bddl_path), horizon=self.horizon, goal_dim=encoder.dim,
-                             grasp_rule=plan.grasp_rule, control=plan.control,
-                             render_mode="rgb_array" if render else None)
+        self.env = EnvArgs.for_plan(plan, self.horizon, encoder.dim).libero_env(
+            render_mode="rgb_array" if render else None)
         applier = InstanceApplier(self.env.scene)
         assert plan.problem.goal is not None
         target = applier.compiled(plan.problem.goal)

@@ -25,6 +25,7 @@ from leacl.spec.instance import Instance
 
 if TYPE_CHECKING:
     from leacl.plan import Plan
+    from leacl.sim.env import LiberoEnv
 
 _RETRIES = 3
 """Other base states tried when an episode's init literals cannot be built on the first."""
@@ -47,13 +48,17 @@ class EnvArgs:
     def for_plan(cls, plan: Plan, horizon: int, goal_dim: int) -> EnvArgs:
         return cls(str(plan.bddl_path), horizon, goal_dim, plan.grasp_rule, plan.control)
 
-    def build(self, render_mode: str | None = None) -> EpisodeEnv:
-        """A `LiberoEnv` with these settings, wrapped to run queued episodes."""
+    def libero_env(self, render_mode: str | None = None) -> LiberoEnv:
+        """A `LiberoEnv` with these settings."""
         from leacl.sim.env import LiberoEnv
 
-        return EpisodeEnv(LiberoEnv(self.bddl, horizon=self.horizon, goal_dim=self.goal_dim,
-                                    render_mode=render_mode, grasp_rule=self.grasp_rule,
-                                    control=self.control))
+        return LiberoEnv(self.bddl, horizon=self.horizon, goal_dim=self.goal_dim,
+                         render_mode=render_mode, grasp_rule=self.grasp_rule,
+                         control=self.control)
+
+    def build(self, render_mode: str | None = None) -> EpisodeEnv:
+        """`libero_env`, wrapped to run queued episodes."""
+        return EpisodeEnv(self.libero_env(render_mode))
 
 
 @dataclass(frozen=True)
