@@ -1,4 +1,4 @@
-"""A start the samplers cannot build: an error the first time, a skipped episode later."""
+"""An unbuildable start: a skipped episode; a stage that never builds one: an error."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from leacl.plan import builtin_plan_for, load_plan
 from leacl.sim.samplers.base import ConstructionError
 from leacl.spec import parse_formula
 from leacl.spec.instance import Instance
-from leacl.train.curriculum import Curriculum
+from leacl.train.curriculum import UNBUILT_LIMIT, Curriculum, UnbuildableStart
 from leacl.train.episode_env import EpisodeEnv, EpisodeSpec
 from leacl.train.stages import stages_for
 
@@ -47,14 +47,6 @@ def spec(task_id: int | None = 0) -> EpisodeSpec:
     return EpisodeSpec(instance, np.zeros(2, dtype=np.float32), 10, 1, task_id)
 
 
-def test_a_start_never_built_is_an_error():
-    env = EpisodeEnv(FlakyStarts())
-    env.env.buildable = False
-    env.queue_episode(spec())
-    with pytest.raises(ConstructionError, match="touches the scene"):
-        env.reset()
-
-
 def test_a_rare_unbuildable_start_runs_without_its_literals_and_is_marked():
     inner = FlakyStarts()
     env = EpisodeEnv(inner)
@@ -66,14 +58,24 @@ def test_a_rare_unbuildable_start_runs_without_its_literals_and_is_marked():
     env.reset()
     info = env.step(np.zeros(1))[4]
     assert info["start_built"] is False
+    assert "every IK solution touches the scene" in info["start_error"]
     assert inner.resets[-1] == ()  # the fallback episode ran without the init literal
     assert len(inner.resets) == 1 + 4 + 1  # first episode, four failed tries, the fallback
 
 
-def test_the_curriculum_does_not_learn_from_an_unbuilt_start():
+def drawer_curriculum() -> Curriculum:
     stages = stages_for(load_plan(builtin_plan_for(DRAWER)), "leacl")
-    cur = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0, replay_fraction=0.0,
-                     start_buffer=4)
+    return Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0, replay_fraction=0.0,
+                      start_buffer=4)
+
+
+def unbuilt(task_id: int | None) -> dict:
+    return {"stage": 0, "task_id": task_id, "is_success": False, "episode_steps": 5,
+            "start_built": False, "start_error": "cannot construct (Reach ...): blocked"}
+
+
+def test_the_curriculum_does_not_learn_from_an_unbuilt_start():
+    cur = drawer_curriculum()
     episode = cur.next_episode()
     teacher = cur.teachers[0]
     assert teacher is not None and teacher.is_pending(episode.task_id)
@@ -83,3 +85,20 @@ def test_the_curriculum_does_not_learn_from_an_unbuilt_start():
     assert record.unbuilt == 1 and record.episodes == 0 and record.steps == 7
     assert not teacher.is_pending(episode.task_id) and teacher.n_updates == 0
     assert len(cur.buffers[0]) == 0 and not record.recent
+
+
+def test_a_stage_whose_starts_are_never_built_stops_the_run_with_the_reason():
+    cur = drawer_curriculum()
+    for _ in range(UNBUILT_LIMIT - 1):
+        cur.report(unbuilt(cur.next_episode().task_id), 0.0)
+    with pytest.raises(UnbuildableStart, match=r"'reach_handle'.*Reach \.\.\.\): blocked"):
+        cur.report(unbuilt(cur.next_episode().task_id), 0.0)
+
+
+def test_unbuilt_starts_after_a_built_one_do_not_stop_the_run():
+    cur = drawer_curriculum()
+    cur.report({"stage": 0, "task_id": cur.next_episode().task_id, "is_success": False,
+                "episode_steps": 5}, 0.0)
+    for _ in range(2 * UNBUILT_LIMIT):
+        cur.report(unbuilt(cur.next_episode().task_id), 0.0)
+    assert cur.records[0].unbuilt == 2 * UNBUILT_LIMIT and cur.records[0].episodes == 1

@@ -26,6 +26,7 @@ def user_errors() -> Iterator[None]:
     is a bug and keeps its traceback."""
     from leacl.sim.samplers.base import ConstructionError
     from leacl.sim.vec_env import WorkerError
+    from leacl.train.curriculum import UnbuildableStart
 
     try:
         yield
@@ -34,5 +35,6 @@ def user_errors() -> Iterator[None]:
         # naming the literal a start could not build and why): which worker, and that line.
         lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
         fail(" ".join(dict.fromkeys([lines[0], lines[-1]])) if lines else "an env worker failed")
-    except (ValueError, FileExistsError, FileNotFoundError, ConstructionError) as exc:
+    except (ValueError, FileExistsError, FileNotFoundError, ConstructionError,
+            UnbuildableStart) as exc:
         fail(str(exc))

@@ -15,11 +15,26 @@ import numpy as np
 
 from leacl.plan import instantiate
 from leacl.teachers import Teacher, make
-from leacl.train.episode_env import EpisodeSpec
+from leacl.train.episode_env import START_TRIES, EpisodeSpec
 from leacl.train.stages import GoalEncoder, Stage
 
 REPLAY_FLOOR = 0.05
 """Replay weight every earlier stage keeps however well it does."""
+
+
+UNBUILT_LIMIT = 16
+"""Unbuilt starts, with none built yet, after which a stage is taken to be unbuildable (each
+was already tried on `START_TRIES` base states; one built start proves the plan feasible)."""
+
+
+class UnbuildableStart(RuntimeError):
+    """No start of a subtask could be built: its plan asks for a state the scene cannot hold."""
+
+    def __init__(self, subtask: str, episodes: int, reason: str):
+        self.subtask = subtask
+        super().__init__(f"subtask '{subtask}': none of its first {episodes} starts could be "
+                         f"built, each tried on {START_TRIES} base states (last: {reason}); "
+                         "change or loosen its init literals in the plan (docs/plans.md)")
 
 
 @dataclass
@@ -158,6 +173,8 @@ class Curriculum:
             rec.unbuilt += 1
             if task_id is not None and teacher is not None and teacher.is_pending(task_id):
                 teacher.cancel(task_id)
+            if rec.episodes == 0 and rec.unbuilt >= UNBUILT_LIMIT:
+                raise UnbuildableStart(rec.name, rec.unbuilt, str(info.get("start_error", "")))
             return
         rec.episodes += 1
         rec.successes += success

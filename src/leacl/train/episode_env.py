@@ -6,10 +6,10 @@ env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon,
 final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
 success — its end state, which later stages start from. A start whose init literals cannot be
 built on its base state (a held object out of reach there) is retried on other initial states
-of the task; if all fail, the error ends the run when this env has never built that stage's
-start (the plan asks for something the scene cannot hold), and otherwise the episode runs from
-its base state without the init literals and is marked ``start_built = False`` so the trainer
-does not learn from it (docs/training.md, "Episodes").
+of the task; if all fail, the episode runs from an initial state without the init literals and
+is marked ``start_built = False`` with the sampler's reason (``start_error``), so the trainer
+does not learn from it and can tell a rare failure from a subtask whose start is never built
+(`Curriculum.report`; docs/training.md, "Episodes").
 """
 
 from __future__ import annotations
@@ -27,8 +27,9 @@ if TYPE_CHECKING:
     from leacl.plan import Plan
     from leacl.sim.env import LiberoEnv
 
-_RETRIES = 3
-"""Other base states tried when an episode's init literals cannot be built on the first."""
+START_TRIES = 4
+"""Base states an episode's init literals are tried on (its own, then other initial states)
+before it runs without them."""
 
 
 @dataclass(frozen=True)
@@ -84,9 +85,8 @@ class EpisodeEnv(gym.Wrapper):
         self._queued: EpisodeSpec | None = None
         self.current: EpisodeSpec | None = None
         self._steps = 0
-        self._built_stages: set[int] = set()
-        """Stages whose init literals this env has built at least once."""
         self._start_built = True
+        self._start_error = ""
 
     def queue_episode(self, spec: EpisodeSpec) -> None:
         """The episode the next reset starts (replacing any not yet started)."""
@@ -106,26 +106,21 @@ class EpisodeEnv(gym.Wrapper):
         merged.update(options or {})
         self._steps = 0
         self._start_built = True
-        for retry in range(_RETRIES + 1):
+        self._start_error = ""
+        for attempt in range(1, START_TRIES + 1):
             try:
                 obs, info = self.env.reset(seed=seed, options=merged)
                 break
-            except ConstructionError:
+            except ConstructionError as err:
                 # A start the samplers could not build on this base state (they roll back):
-                # draw another of the task's initial states.
-                if retry < _RETRIES:
-                    merged.pop("sim_state", None)
-                    seed = None
-                    continue
-                if spec.stage not in self._built_stages:
-                    raise  # never built for this stage here: the plan asks the impossible
-                # Built before, so rare: run this one from its base state without the init
-                # literals; the trainer does not learn from it (`start_built` False).
-                merged["instance"] = replace(spec.instance, init=())
-                obs, info = self.env.reset(seed=seed, options=merged)
-                self._start_built = False
-        if self._start_built:
-            self._built_stages.add(spec.stage)
+                # draw another of the task's initial states, and after the last one run this
+                # episode from an initial state without the init literals.
+                merged.pop("sim_state", None)
+                seed = None
+                if attempt == START_TRIES:
+                    merged["instance"] = replace(spec.instance, init=())
+                    obs, info = self.env.reset(seed=seed, options=merged)
+                    self._start_built, self._start_error = False, str(err)
         info["stage"] = spec.stage
         return obs, info
 
@@ -142,6 +137,8 @@ class EpisodeEnv(gym.Wrapper):
             info["episode_steps"] = self._steps
             info["at_target"] = spec.at_target
             info["start_built"] = self._start_built
+            if not self._start_built:
+                info["start_error"] = self._start_error
             if info.get("is_success"):
                 scene_env: Any = self.env.unwrapped
                 info["end_state"] = scene_env.get_start_state()
