@@ -51,6 +51,8 @@ class ScriptedStarts:
     env: Any
     """The plan's `EpisodeEnv` (its control mode and grasp rule)."""
     constructed: bool
+    goal_encoding: np.ndarray
+    """The goal slot a policy is given for the subtask at its target."""
 
     @property
     def scene_env(self) -> Any:
@@ -70,16 +72,17 @@ class ScriptedStarts:
             return f"holds constructed by the samplers ({literals})"
         return f"{self.previous} end states"
 
-    def reset(self, i: int, rng: np.random.Generator) -> None:
+    def reset(self, i: int, rng: np.random.Generator) -> np.ndarray:
         """Start episode ``i``: a buffer state drawn with ``rng``, or a constructed hold on
-        initial state ``i``; the goal is the subtask's at its target."""
+        initial state ``i``; the goal is the subtask's at its target. Returns the first
+        observation (its goal slot filled for a policy)."""
+        options: dict[str, Any] = {"goal_encoding": self.goal_encoding}
         if self.constructed:
-            self.scene_env.reset(seed=i, options={"instance": replace(self.target,
-                                                                      start="reset")})
+            options["instance"] = replace(self.target, start="reset")
         else:
-            start = self.pool[int(rng.integers(len(self.pool)))]
-            goal_only = Instance(goal=self.target.goal, start="previous")
-            self.scene_env.reset(seed=i, options={"sim_state": start, "instance": goal_only})
+            options["sim_state"] = self.pool[int(rng.integers(len(self.pool)))]
+            options["instance"] = Instance(goal=self.target.goal, start="previous")
+        return self.scene_env.reset(seed=i, options=options)[0]
 
 
 def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
@@ -102,5 +105,6 @@ def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
         sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
     stage = stages[k]
     env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
+    encoding = curriculum.encoder.encode(k, stage.subtask.target_params)
     return ScriptedStarts(plan, names, stage, instantiate(stage.subtask), ckpt,
-                          int(progress["steps"]), pool, env, args.constructed)
+                          int(progress["steps"]), pool, env, args.constructed, encoding)

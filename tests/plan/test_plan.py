@@ -149,6 +149,19 @@ def test_the_control_mode_defaults_to_pose_round_trips_and_is_checked(drawer_dat
     assert problem.startswith("control") and "'pose' or 'top-down'" in problem, problem
 
 
+def test_a_subtask_hold_defaults_to_one_round_trips_and_must_fit_the_horizon(drawer_data,
+                                                                             tmp_path):
+    assert all(s.spec.hold == 1 for s in plan_from_dict(drawer_data).subtasks)
+    assert all("hold" not in s for s in yaml.safe_load(dump_plan(plan_from_dict(drawer_data)))[
+        "subtasks"])
+    first = {**drawer_data["subtasks"][0], "hold": 5}
+    held = plan_from_dict({**drawer_data, "subtasks": [first, *drawer_data["subtasks"][1:]]})
+    assert load_plan(save_plan(held, tmp_path / "plan.yaml")).subtasks[0].spec.hold == 5
+    too_long = {**first, "hold": first["horizon"] + 1}
+    (problem,) = problems_of({**drawer_data, "subtasks": [too_long, *drawer_data["subtasks"][1:]]})
+    assert problem.startswith("subtasks[0].hold") and "horizon" in problem, problem
+
+
 def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
     bowl = read_yaml(builtin_plan_for("libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate"
                                       ".bddl"))

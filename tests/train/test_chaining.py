@@ -166,3 +166,14 @@ def test_a_release_that_ends_the_episode_within_the_patience_is_not_undone():
                          [REACH, grasped, lambda t: False], CODES3, 30, starts=starts,
                          recover_after=5)
     assert ep.success and ep.steps == 11 and ep.recoveries == 0
+
+
+def test_a_subtask_with_hold_switches_after_its_goal_held_that_many_steps_in_a_row():
+    env = CountingEnv(target_at=None, horizon=30)
+    # Subtask 1's goal holds at steps 3-4, breaks at 5, then holds from 6 on; hold 3 needs
+    # steps 6, 7, 8. Subtask 2 (hold 1) then switches the first step its goal holds.
+    goals = [lambda t: t in (3, 4) or t >= 6, lambda t: t >= 10]
+    ep = chained_episode(env, lambda o: np.zeros(7), np.zeros(3, np.float32), goals, CODES, 30,
+                         holds=[3, 1])
+    assert ep.switch_steps == [8, 10]
+    assert ep.reached == 2

@@ -102,3 +102,35 @@ def test_unbuilt_starts_after_a_built_one_do_not_stop_the_run():
     for _ in range(2 * UNBUILT_LIMIT):
         cur.report(unbuilt(cur.next_episode().task_id), 0.0)
     assert cur.records[0].unbuilt == 2 * UNBUILT_LIMIT and cur.records[0].episodes == 1
+
+
+class SuccessFrom(FlakyStarts):
+    """Every step from ``first`` on reports success, except the steps in ``broken``."""
+
+    def __init__(self, first: int, broken: tuple[int, ...] = ()) -> None:
+        super().__init__()
+        self.first, self.broken, self.t = first, broken, 0
+
+    def reset(self, *, seed=None, options=None):
+        self.t = 0
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        self.t += 1
+        success = self.t >= self.first and self.t not in self.broken
+        return np.zeros(2, dtype=np.float32), float(success), success, False, {
+            "is_success": success}
+
+
+def test_a_hold_counts_success_only_once_the_goal_held_that_many_steps_in_a_row():
+    env = EpisodeEnv(SuccessFrom(first=2, broken=(4,)))
+    held = EpisodeSpec(Instance(goal=LITERAL), np.zeros(2, dtype=np.float32), 20, 0, hold=3)
+    env.queue_episode(held)
+    env.reset()
+    steps = [env.step(np.zeros(1)) for _ in range(7)]
+    rewards = [s[1] for s in steps]
+    ends = [s[2] for s in steps]
+    # Goal holds at steps 2, 3, (breaks at 4), 5, 6, 7: three in a row first at step 7.
+    assert rewards == [0.0] * 6 + [1.0] and ends == [False] * 6 + [True]
+    assert steps[-1][4]["is_success"] and steps[-1][4]["episode_steps"] == 7
+    assert not any(s[4]["is_success"] for s in steps[:-1])

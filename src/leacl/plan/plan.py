@@ -206,6 +206,10 @@ def _subtask(index: int, sub: SubtaskSpec, scene: Problem, problems: list[str]
         return None
     init_f = tuple(f for f in init if f is not None)
     _check_slots(where, sub, goal, init_f, problems)
+    if sub.hold > sub.horizon:
+        problems.append(f"{where}.hold: the goal must hold {sub.hold} steps in a row, more "
+                        f"than the subtask's horizon of {sub.horizon} steps; lower hold or "
+                        "raise horizon")
     space = _space(where, sub, problems)
     if len(problems) > before:
         return None
@@ -294,12 +298,16 @@ def _pydantic_problem(error: Mapping[str, Any]) -> str:
 
 def dump_plan(plan: Plan | PlanSpec) -> str:
     """The plan as YAML text, keys in schema order (stable, so plans diff cleanly); every key
-    is written except `grasp` and `control` at their defaults (`contact`, `pose`)."""
+    is written except `grasp`, `control` and a subtask's `hold` at their defaults (`contact`,
+    `pose`, 1)."""
     spec = plan.spec if isinstance(plan, Plan) else plan
     data = spec.model_dump(mode="json", exclude_defaults=False)
     for key, default in (("grasp", "contact"), ("control", "pose")):
         if data[key] == default:
             del data[key]
+    for sub in data["subtasks"]:
+        if sub["hold"] == 1:
+            del sub["hold"]
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
 
 

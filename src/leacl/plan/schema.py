@@ -39,6 +39,10 @@ class SubtaskSpec(_Strict):
     init: list[str] = Field(default_factory=list, description="init literals; may hold ?slots")
     start: Literal["reset", "previous"] = "reset"
     horizon: int = Field(gt=0, le=10_000, description=f"policy steps at {CONTROL_FREQ} Hz")
+    hold: int = Field(
+        default=1, ge=1, le=1_000, description="policy steps in a row the goal must hold for "
+        "the subtask to succeed (1: the step it first holds, LIBERO's rule; more: a success "
+        "that lasts, e.g. an object that stays in the hand; docs/plans.md, 'Lasting success')")
     params: list[ParamSpec] = Field(default_factory=list)
     ladder: list[dict[str, float]] = Field(
         default_factory=list, description="parameter vectors ordered easiest to the target")

@@ -1,8 +1,9 @@
 """Chained episodes of a plan's target task: the policy runs subtask after subtask.
 
-The policy is conditioned on subtask 1 at its target parameters; the step subtask k's goal
-holds it switches to k+1; an episode succeeds when the target's LIBERO goal holds within the
-total horizon (the plan's summed subtask horizons). With recovery on, a subtask whose start
+The policy is conditioned on subtask 1 at its target parameters; once subtask k's goal has held
+its plan's ``hold`` steps in a row (1: the step it holds) it switches to k+1; an episode
+succeeds when the target's LIBERO goal holds within the total horizon (the plan's summed
+subtask horizons). With recovery on, a subtask whose start
 condition is lost (the object slipped out of the hand) hands back to the latest earlier subtask
 that can start again (docs/training.md, "Chained evaluation"). Used by the final evaluation
 (`evaluate.py`) and by the trainer's check that the chain works before it stops early.
@@ -47,8 +48,10 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
                     goals: Sequence[Callable[[Any], bool]], codes: list[np.ndarray], horizon: int,
                     *, record: bool = False,
                     starts: Sequence[Callable[[Any], bool]] | None = None,
-                    recover_after: int = 0) -> ChainedEpisode:
-    """Run one episode conditioned on subtask k, moving to k+1 the step k's goal holds.
+                    recover_after: int = 0,
+                    holds: Sequence[int] | None = None) -> ChainedEpisode:
+    """Run one episode conditioned on subtask k, moving to k+1 once k's goal has held
+    ``holds[k]`` steps in a row (its plan's ``hold``; None: 1 each, the step it holds).
 
     `env` is a `LiberoEnv` whose goal test is the target's goal (so `terminated` = success);
     `goals[k]` tests subtask k's goal on `env.scene.data`; `codes[k]` is its goal encoding.
@@ -67,6 +70,8 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
     episode ends): 10 steps (0.5 s at 20 Hz) do for the team plans.
     """
     k, frames, switches, t, furthest, recoveries, lost = 0, [], [], 0, 0, 0, 0
+    streak = 0  # steps in a row subtask k's goal has held
+    needed = list(holds) if holds is not None else [1] * len(goals)
     held_at_start = [goal(env.scene.data) for goal in goals]
 
     def can_skip_to(j: int) -> bool:
@@ -89,10 +94,16 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
         ahead = next((j for j in range(len(goals) - 1, k, -1) if can_skip_to(j)), None)
         if ahead is not None:
             switches += [t] * (ahead - k)
-            k, lost = ahead, 0
-        while k < len(goals) and goals[k](env.scene.data):
+            k, lost, streak = ahead, 0, 0
+        while k < len(goals):
+            if not goals[k](env.scene.data):
+                streak = 0
+                break
+            streak += 1
+            if streak < needed[k]:
+                break
             switches.append(t)
-            k, lost = k + 1, 0
+            k, lost, streak = k + 1, 0, 0
             if k < len(goals):
                 condition_on(k)
         furthest = max(furthest, k)
@@ -102,7 +113,7 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
             lost = 0 if starts[k](env.scene.data) else lost + 1
             back = recovery_target(starts) if lost >= recover_after else None
             if back is not None:
-                k, lost, recoveries = back, 0, recoveries + 1
+                k, lost, recoveries, streak = back, 0, recoveries + 1, 0
                 condition_on(k)
     return ChainedEpisode(False, t, furthest, switches, frames, recoveries)
 
@@ -132,6 +143,7 @@ class ChainedEvaluator:
         self.starts = [applier.compiled(And(instantiate(s.subtask).init))
                        for s in stages]
         self.codes = [encoder.encode(k, s.subtask.target_params) for k, s in enumerate(stages)]
+        self.holds = [s.hold for s in stages]
         self.init_states = (self.env.init_states if self.env.init_states is not None
                             else [self.env.get_sim_state()])
 
@@ -164,7 +176,7 @@ class ChainedEvaluator:
                 obs = env._observe()
             yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,
                                   starts=self.starts, record=e < record,
-                                  recover_after=recover_after)
+                                  recover_after=recover_after, holds=self.holds)
 
     def success_rate(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
                      exact_starts: bool = True, recover_after: int = 0) -> float:

@@ -2,7 +2,8 @@
 
 SB3 vector envs reset a finished env inside `step`, before the trainer sees the result, so the
 next episode must already be waiting in the worker. The trainer keeps one episode queued per
-env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, and tags the
+env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, counts a
+success (reward 1, episode end) only once the goal has held ``hold`` steps in a row, and tags the
 final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
 success — its end state, which later stages start from. A start whose init literals cannot be
 built on its base state (a held object out of reach there) is retried on other initial states
@@ -75,6 +76,7 @@ class EpisodeSpec:
     params: dict[str, float] = field(default_factory=dict)
     at_target: bool = False  # the stage's real target parameters (not an easier rung)
     shaping: float = 0.0  # LEAGUE's dense shaping weight (0: sparse success reward only)
+    hold: int = 1  # steps in a row the goal must hold for the episode to succeed
 
 
 class EpisodeEnv(gym.Wrapper):
@@ -87,6 +89,8 @@ class EpisodeEnv(gym.Wrapper):
         self._steps = 0
         self._start_built = True
         self._start_error = ""
+        self._streak = 0
+        """Steps in a row the current episode's goal has held."""
 
     def queue_episode(self, spec: EpisodeSpec) -> None:
         """The episode the next reset starts (replacing any not yet started)."""
@@ -105,6 +109,7 @@ class EpisodeEnv(gym.Wrapper):
             merged["shaping"] = spec.shaping
         merged.update(options or {})
         self._steps = 0
+        self._streak = 0
         self._start_built = True
         self._start_error = ""
         for attempt in range(1, START_TRIES + 1):
@@ -129,6 +134,10 @@ class EpisodeEnv(gym.Wrapper):
         self._steps += 1
         spec = self.current
         assert spec is not None, "step() before reset()"
+        self._streak = self._streak + 1 if info.get("is_success") else 0
+        if info.get("is_success") and self._streak < spec.hold:
+            # The goal holds, but not yet for `hold` steps in a row: no success, no reward.
+            info["is_success"], terminated, reward = False, False, float(reward) - 1.0
         if not terminated and self._steps >= spec.horizon:
             truncated = True
         if terminated or truncated:

@@ -30,6 +30,11 @@ class Stage:
     def horizon(self) -> int:
         return self.subtask.spec.horizon
 
+    @property
+    def hold(self) -> int:
+        """Steps in a row the goal must hold for the stage to succeed."""
+        return self.subtask.spec.hold
+
 
 def stages_for(plan: Plan, method: str) -> list[Stage]:
     """leacl: the plan's subtasks with teachers; no-acl and league: the same at target

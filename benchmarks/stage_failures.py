@@ -1,0 +1,78 @@
+"""How a learned subtask fails: the policy from its chained starts, each failure's end state.
+
+Takes a run's newest checkpoint, runs the deterministic policy on subtask ``--stage`` at its
+target from the end states kept for the subtask before it (what it trains and chains from;
+drawn uniformly), or with ``--constructed`` from its init literals built on LIBERO's initial
+states, and classifies every episode that ends without success: whether an object the goal
+names was held at the start and lost on the way (each finger pad on it, under the plan's grasp
+rule; the step it was first lost), and which atoms of the goal fail at the end. Shows whether
+a subtask drops the object, holds it where the goal is not met, or runs out of time.
+
+    python3 benchmarks/stage_failures.py runs/bench_bowl_v6/leacl-s0 --stage carry_bowl
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+
+import numpy as np
+from result_line import report  # benchmarks/result_line.py
+from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
+from stable_baselines3 import PPO
+
+from leacl.sim.predicates import compile_formula, grasped_test
+from leacl.sim.samplers.sampler import InitSampler
+from leacl.spec.model import Name, atoms
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser, "learned")
+    parser.add_argument("--seed", type=int, default=0, help="draws the starts")
+    args = parser.parse_args()
+    starts = scripted_starts(args)
+    model = PPO.load(starts.checkpoint / "model.zip", device="cpu")
+    scene_env = starts.scene_env
+    sampler = InitSampler(scene_env.scene)
+    goal = compile_formula(starts.target.goal, scene_env.scene.model, sampler.problem,
+                           resolver=sampler.resolver)
+    named = {str(arg) for atom in atoms(starts.target.goal) for arg in atom.args}
+    objects = sorted(named & set(scene_env.scene.index.objects))
+    held = {obj: grasped_test(sampler.resolver, sampler.resolver.place(Name(obj)))
+            for obj in objects}
+    rng = np.random.default_rng(args.seed)
+    outcomes: Counter[str] = Counter()
+    lost_at: list[int] = []
+    for i in range(args.episodes):
+        obs = starts.reset(i, rng)
+        data = scene_env.scene.data
+        holding = {obj for obj, test in held.items() if test(data)}
+        lost: list[str] = []
+        success = False
+        for step in range(1, starts.stage.horizon + 1):
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, _, _, info = scene_env.step(action)
+            if info["is_success"]:
+                success = True
+                break
+            newly = [obj for obj in sorted(holding - set(lost)) if not held[obj](data)]
+            if newly and not lost:
+                lost_at.append(step)
+            lost += newly
+        if success:
+            outcomes["success"] += 1
+            continue
+        unmet = " ".join(text for text, ok in goal.atoms_status(data) if not ok) or "-"
+        what = f"lost {', '.join(lost)}" if lost else "kept the hold" if holding else "not held"
+        outcomes[f"{what}; unmet {unmet}"] += 1
+    parts = ", ".join(f"{label}: {n}" for label, n in outcomes.most_common())
+    drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
+             f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
+    line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
+            f"{args.stage} from {starts.description}, {args.episodes} episodes: {parts}{drops}")
+    report(line, args.out, "benchmarks/stage_failures.py")
+
+
+if __name__ == "__main__":
+    main()
