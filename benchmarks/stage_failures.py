@@ -6,7 +6,9 @@ drawn uniformly), or with ``--constructed`` from its init literals built on LIBE
 states, and classifies every episode that ends without success: whether an object the goal
 names was held at the start and lost on the way (each finger pad on it, under the plan's grasp
 rule; the step it was first lost), and which atoms of the goal fail at the end. Shows whether
-a subtask drops the object, holds it where the goal is not met, or runs out of time.
+a subtask drops the object, holds it where the goal is not met, or runs out of time. With
+``--still`` the arm stands still with the fingers closed instead of the policy moving it: does
+the start itself keep its hold?
 
     python3 benchmarks/stage_failures.py runs/bench_bowl_v6/leacl-s0 --stage carry_bowl
 """
@@ -30,14 +32,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_arguments(parser, "learned")
     parser.add_argument("--seed", type=int, default=0, help="draws the starts")
+    parser.add_argument("--still", action="store_true",
+                        help="keep the arm still, fingers closed, instead of running the policy")
     args = parser.parse_args()
     starts = scripted_starts(args)
     model = PPO.load(starts.checkpoint / "model.zip", device="cpu")
     scene_env = starts.scene_env
+    still = np.zeros(scene_env.action_space.shape, dtype=np.float32)
+    still[-1] = 1.0  # the gripper action closes at +1
     sampler = InitSampler(scene_env.scene)
     goal = compile_formula(starts.target.goal, scene_env.scene.model, sampler.problem,
                            resolver=sampler.resolver)
-    named = {str(arg) for atom in atoms(starts.target.goal) for arg in atom.args}
+    named = {str(getattr(arg, "text", arg)) for atom in atoms(starts.target.goal)
+             for arg in atom.args}
     objects = sorted(named & set(scene_env.scene.index.objects))
     held = {obj: grasped_test(sampler.resolver, sampler.resolver.place(Name(obj)))
             for obj in objects}
@@ -51,7 +58,7 @@ def main() -> None:
         lost: list[str] = []
         success = False
         for step in range(1, starts.stage.horizon + 1):
-            action, _ = model.predict(obs, deterministic=True)
+            action = still if args.still else model.predict(obs, deterministic=True)[0]
             obs, _, _, _, info = scene_env.step(action)
             if info["is_success"]:
                 success = True
@@ -69,8 +76,10 @@ def main() -> None:
     parts = ", ".join(f"{label}: {n}" for label, n in outcomes.most_common())
     drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
+    actor = "arm still, fingers closed" if args.still else "the policy"
     line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
-            f"{args.stage} from {starts.description}, {args.episodes} episodes: {parts}{drops}")
+            f"{args.stage} from {starts.description}, {actor}, {args.episodes} episodes: "
+            f"{parts}{drops}")
     report(line, args.out, "benchmarks/stage_failures.py")
 
 

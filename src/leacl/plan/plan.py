@@ -92,6 +92,15 @@ CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 """The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
+CARRYING_HOLD = 20
+"""Steps (1 s) the goal of a subtask that ends carrying an object must hold in a row, as in the
+team plans of tasks 2–4: a grasp that slips out within it does not count (docs/plans.md,
+"Lasting success")."""
+
+GRASP_HOLD = 10
+"""Steps (0.5 s) a `Grasp` goal must hold in a row in a plan that carries objects, as in the
+team plans of tasks 2–5: a pinch that holds only while the fingers close does not count."""
+
 
 def formulas_carry(formulas: Iterable[Formula]) -> bool:
     """Whether any of ``formulas`` holds an object away from its support."""
@@ -106,12 +115,26 @@ def carries_objects(plan: Plan) -> bool:
 
 def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
     """The plan of ``data`` (an author's plan dict); when it carries objects, each of
-    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in."""
+    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and each subtask that sets
+    no ``hold`` gets `CARRYING_HOLD` when its goal carries an object, `GRASP_HOLD` when it
+    grasps one (at most half its horizon)."""
     plan = plan_from_dict(data, source=source)
-    unset = {key: value for key, value in CARRYING_SETTINGS.items() if key not in data}
-    if not unset or not carries_objects(plan):
+    if not carries_objects(plan):
         return plan
-    return replace(plan, spec=plan.spec.model_copy(update=unset))
+    unset: dict[str, Any] = {key: value for key, value in CARRYING_SETTINGS.items()
+                             if key not in data}
+    subtasks = list(plan.subtasks)
+    for i, (sub, raw) in enumerate(zip(plan.subtasks, data["subtasks"], strict=True)):
+        wanted = (CARRYING_HOLD if formulas_carry([sub.goal]) else
+                  GRASP_HOLD if any(a.predicate == "Grasp" for a in atoms(sub.goal)) else 1)
+        if "hold" not in raw and wanted > 1:
+            hold = max(1, min(wanted, sub.spec.horizon // 2))
+            subtasks[i] = replace(sub, spec=sub.spec.model_copy(update={"hold": hold}))
+    if tuple(subtasks) != plan.subtasks:
+        unset["subtasks"] = [sub.spec for sub in subtasks]
+    if not unset:
+        return plan
+    return replace(plan, spec=plan.spec.model_copy(update=unset), subtasks=tuple(subtasks))
 
 
 def instantiate(subtask: Subtask, params: Mapping[str, float] | None = None) -> Instance:

@@ -48,6 +48,7 @@ subtasks:
   - (Reach robot0_gripper white_bowl_1 0.05)
   start: previous
   horizon: 60
+  hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
   params:
   - name: a
     low: 0.5

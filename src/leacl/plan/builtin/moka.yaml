@@ -36,6 +36,7 @@ subtasks:
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
   horizon: 100
+  hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}

@@ -35,6 +35,7 @@ subtasks:
   - (Reach robot0_gripper white_yellow_mug_1 0.12)
   start: previous
   horizon: 60
+  hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:

@@ -51,6 +51,7 @@ subtasks:
   - (Reach robot0_gripper white_bowl_1 ?r)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: a
     low: 0.1
@@ -86,6 +87,7 @@ subtasks:
   - (Grasp white_bowl_1)
   start: previous
   horizon: 80
+  hold: 20
   params:
   - name: h
     low: 0.0
@@ -107,6 +109,7 @@ subtasks:
   - (Proximity white_bowl_1 plate_1 ?r)
   start: previous
   horizon: 160
+  hold: 20
   params:
   - name: d
     low: 0.01

@@ -51,6 +51,7 @@ subtasks:
   - (Reach robot0_gripper ketchup_1_grasp_region ?r)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: a
     low: 0.1
@@ -86,6 +87,7 @@ subtasks:
   - (Grasp ketchup_1_grasp_region)
   start: previous
   horizon: 80
+  hold: 20
   params:
   - name: h
     low: 0.0
@@ -109,6 +111,7 @@ subtasks:
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 160
+  hold: 20
   params:
   - name: d
     low: 0.01

@@ -127,6 +127,7 @@ subtasks:
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: a
     low: 0.1
@@ -163,6 +164,7 @@ subtasks:
   - (Grasp moka_pot_1_handle_region)
   start: previous
   horizon: 80
+  hold: 20
   params:
   - name: h
     low: 0.0
@@ -187,6 +189,7 @@ subtasks:
   - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
   horizon: 160
+  hold: 20
   params:
   - name: d
     low: 0.01

@@ -51,6 +51,7 @@ subtasks:
   - (Reach robot0_gripper white_yellow_mug_1 ?r)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: a
     low: 0.1
@@ -86,6 +87,7 @@ subtasks:
   - (Grasp white_yellow_mug_1)
   start: previous
   horizon: 80
+  hold: 20
   params:
   - name: h
     low: 0.0
@@ -109,6 +111,7 @@ subtasks:
   - (Proximity white_yellow_mug_1 microwave_1_heating_region ?r)
   start: previous
   horizon: 200
+  hold: 20
   params:
   - name: d
     low: 0.01
