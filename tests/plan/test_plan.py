@@ -18,9 +18,9 @@ from leacl.plan import (
     save_plan,
 )
 from leacl.plan.plan import (
-    CARRYING_HOLD,
     CARRYING_SETTINGS,
     GRASP_HOLD,
+    LIFT_HOLD,
     carries_objects,
     with_carrying_settings,
 )
@@ -181,14 +181,14 @@ def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
     assert all(s.spec.hold == 1 for s in drawer.subtasks)  # no object carried: LIBERO's rule
     chosen = with_carrying_settings({**unset, "control": "pose"}, "<test>")
     assert (chosen.grasp_rule, chosen.control) == ("pinch", "pose")  # the author's choice kept
-    # Subtasks whose goal carries the bowl (lift, carry) get the lasting-success hold unless set.
+    # Subtasks that grasp or lift the bowl get the lasting-success hold unless set.
     no_holds = {**unset, "subtasks": [{k: v for k, v in sub.items() if k != "hold"}
                                       for sub in unset["subtasks"]]}
     holds = {s.name: s.spec.hold for s in with_carrying_settings(no_holds, "<test>").subtasks}
-    assert holds == {"reach_bowl": 1, "grasp_bowl": GRASP_HOLD, "lift_bowl": CARRYING_HOLD,
-                     "carry_bowl": CARRYING_HOLD, "place_bowl": 1}
+    assert holds == {"reach_bowl": 1, "grasp_bowl": GRASP_HOLD, "lift_bowl": LIFT_HOLD,
+                     "carry_bowl": 1, "place_bowl": 1}
     lift_set = [dict(sub, hold=3) if sub["name"] == "lift_bowl" else sub
                 for sub in no_holds["subtasks"]]
     kept = with_carrying_settings({**no_holds, "subtasks": lift_set}, "<test>")
     assert kept.subtasks[2].spec.hold == 3
-    assert "hold: 20" in dump_plan(kept)
+    assert "hold: 3" in dump_plan(kept) and "hold: 10" in dump_plan(kept)

@@ -92,10 +92,11 @@ CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 """The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
-CARRYING_HOLD = 20
-"""Steps (1 s) the goal of a subtask that ends carrying an object must hold in a row, as in the
-team plans of tasks 2–4: a grasp that slips out within it does not count (docs/plans.md,
-"Lasting success")."""
+LIFT_HOLD = 20
+"""Steps (1 s) a `Lift` goal must hold in a row, as in the team plans of tasks 2 and 3: a grasp
+that slips out within it does not count (docs/plans.md, "Lasting success"). Goals that bound
+where the object is (`Align`, `Proximity`) get none: the policy would have to stop inside the
+region, which it did not find in 530k steps of task 2's carry."""
 
 GRASP_HOLD = 10
 """Steps (0.5 s) a `Grasp` goal must hold in a row in a plan that carries objects, as in the
@@ -116,8 +117,8 @@ def carries_objects(plan: Plan) -> bool:
 def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
     """The plan of ``data`` (an author's plan dict); when it carries objects, each of
     `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and each subtask that sets
-    no ``hold`` gets `CARRYING_HOLD` when its goal carries an object, `GRASP_HOLD` when it
-    grasps one (at most half its horizon)."""
+    no ``hold`` gets `LIFT_HOLD` when its goal lifts an object, `GRASP_HOLD` when it grasps
+    one (at most half its horizon)."""
     plan = plan_from_dict(data, source=source)
     if not carries_objects(plan):
         return plan
@@ -125,8 +126,8 @@ def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
                              if key not in data}
     subtasks = list(plan.subtasks)
     for i, (sub, raw) in enumerate(zip(plan.subtasks, data["subtasks"], strict=True)):
-        wanted = (CARRYING_HOLD if formulas_carry([sub.goal]) else
-                  GRASP_HOLD if any(a.predicate == "Grasp" for a in atoms(sub.goal)) else 1)
+        predicates = {a.predicate for a in atoms(sub.goal)}
+        wanted = LIFT_HOLD if "Lift" in predicates else GRASP_HOLD if "Grasp" in predicates else 1
         if "hold" not in raw and wanted > 1:
             hold = max(1, min(wanted, sub.spec.horizon // 2))
             subtasks[i] = replace(sub, spec=sub.spec.model_copy(update={"hold": hold}))

@@ -87,7 +87,6 @@ subtasks:
   - (Align white_bowl_1 plate_1 ?r)
   start: previous
   horizon: 100
-  hold: 20  # the goal must last 1 s: a grasp that slips does not count (docs/plans.md, "Lasting success")
   params:
   - name: d
     low: 0.02

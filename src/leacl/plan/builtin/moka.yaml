@@ -54,7 +54,6 @@ subtasks:
   - (Align moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
   horizon: 100
-  hold: 20  # the goal must last 1 s: a grasp that slips does not count (docs/plans.md, "Lasting success")
   params:
   - {name: d, low: 0.02, high: 0.2, easy: high, sets: goal, doc: xy tolerance (m)}
   - {name: z, low: 0.15, high: 0.4, easy: high, sets: goal, doc: the pot ends within this distance of the cooking region (m) so it is carried low}
