@@ -189,7 +189,6 @@ subtasks:
   - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
   horizon: 160
-  hold: 20
   params:
   - name: d
     low: 0.01

@@ -109,7 +109,6 @@ subtasks:
   - (Proximity white_bowl_1 plate_1 ?r)
   start: previous
   horizon: 160
-  hold: 20
   params:
   - name: d
     low: 0.01

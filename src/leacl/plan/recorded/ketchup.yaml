@@ -111,7 +111,6 @@ subtasks:
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 160
-  hold: 20
   params:
   - name: d
     low: 0.01

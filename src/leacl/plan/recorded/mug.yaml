@@ -111,7 +111,6 @@ subtasks:
   - (Proximity white_yellow_mug_1 microwave_1_heating_region ?r)
   start: previous
   horizon: 200
-  hold: 20
   params:
   - name: d
     low: 0.01
