@@ -96,7 +96,7 @@ LIFT_HOLD = 20
 """Steps (1 s) a `Lift` goal must hold in a row, as in the team plans of tasks 2 and 3: a grasp
 that slips out within it does not count (docs/plans.md, "Lasting success"). Goals that bound
 where the object is (`Align`, `Proximity`) get none: the policy would have to stop inside the
-region, which it did not find in 530k steps of task 2's carry."""
+region, which task 2's carry did not learn in 557k steps (0–3 % success)."""
 
 GRASP_HOLD = 10
 """Steps (0.5 s) a `Grasp` goal must hold in a row in a plan that carries objects, as in the
