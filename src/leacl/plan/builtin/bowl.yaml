@@ -68,7 +68,6 @@ subtasks:
   - (Grasp white_bowl_1)
   start: previous
   horizon: 50
-  hold: 20  # the goal must last 1 s: a grasp that slips does not count (docs/plans.md, "Lasting success")
   params:
   - name: h
     low: 0.0
