@@ -87,7 +87,6 @@ subtasks:
   - (Grasp white_bowl_1)
   start: previous
   horizon: 80
-  hold: 20
   params:
   - name: h
     low: 0.0

@@ -87,7 +87,6 @@ subtasks:
   - (Grasp ketchup_1_grasp_region)
   start: previous
   horizon: 80
-  hold: 20
   params:
   - name: h
     low: 0.0

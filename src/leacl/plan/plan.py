@@ -92,15 +92,10 @@ CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 """The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
-LIFT_HOLD = 20
-"""Steps (1 s) a `Lift` goal must hold in a row, as in the team plans of tasks 2 and 3: a grasp
-that slips out within it does not count (docs/plans.md, "Lasting success"). Goals that bound
-where the object is (`Align`, `Proximity`) get none: the policy would have to stop inside the
-region, which task 2's carry did not learn in 557k steps (0–3 % success)."""
-
 GRASP_HOLD = 10
 """Steps (0.5 s) a `Grasp` goal must hold in a row in a plan that carries objects, as in the
-team plans of tasks 2–5: a pinch that holds only while the fingers close does not count."""
+team plans of tasks 2–5: a pinch that holds only while the fingers close does not count
+(docs/plans.md, "Lasting success", also for why other goals keep 1)."""
 
 
 def formulas_carry(formulas: Iterable[Formula]) -> bool:
@@ -116,9 +111,9 @@ def carries_objects(plan: Plan) -> bool:
 
 def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
     """The plan of ``data`` (an author's plan dict); when it carries objects, each of
-    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and each subtask that sets
-    no ``hold`` gets `LIFT_HOLD` when its goal lifts an object, `GRASP_HOLD` when it grasps
-    one (at most half its horizon)."""
+    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and each subtask whose goal
+    grasps an object and that sets no ``hold`` gets `GRASP_HOLD` (at most half its
+    horizon)."""
     plan = plan_from_dict(data, source=source)
     if not carries_objects(plan):
         return plan
@@ -126,10 +121,8 @@ def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
                              if key not in data}
     subtasks = list(plan.subtasks)
     for i, (sub, raw) in enumerate(zip(plan.subtasks, data["subtasks"], strict=True)):
-        predicates = {a.predicate for a in atoms(sub.goal)}
-        wanted = LIFT_HOLD if "Lift" in predicates else GRASP_HOLD if "Grasp" in predicates else 1
-        if "hold" not in raw and wanted > 1:
-            hold = max(1, min(wanted, sub.spec.horizon // 2))
+        if "hold" not in raw and any(a.predicate == "Grasp" for a in atoms(sub.goal)):
+            hold = max(1, min(GRASP_HOLD, sub.spec.horizon // 2))
             subtasks[i] = replace(sub, spec=sub.spec.model_copy(update={"hold": hold}))
     if tuple(subtasks) != plan.subtasks:
         unset["subtasks"] = [sub.spec for sub in subtasks]

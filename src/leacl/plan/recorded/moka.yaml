@@ -164,7 +164,6 @@ subtasks:
   - (Grasp moka_pot_1_handle_region)
   start: previous
   horizon: 80
-  hold: 20
   params:
   - name: h
     low: 0.0
