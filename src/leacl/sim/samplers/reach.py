@@ -19,8 +19,8 @@ if TYPE_CHECKING:
 _REACH_RADIUS = (0.8, 0.97)
 """Target distance from the place, as fractions of the tolerance (inside, never on the edge).
 Near the place the open fingers touch the handle or object itself: Reach within 2 cm of the
-drawer handle from LIBERO's initial states built 4/40 starts with (0.5, 0.9) and 24/40 with
-this range (2.5 cm: 24/40 and 40/40; with ``_IK_TILT`` as below)."""
+drawer handle from 50 of LIBERO's initial states built 6 starts with (0.5, 0.9) and tilt
+(0.3, 0.7), 31 with these values (2.5 cm: 33 and 50; benchmarks/results/reach_starts.md)."""
 _REACH_FRONT = 0.3
 """Minimum cosine between the target offset and the horizontal direction to the robot base."""
 _REACH_SPREAD = 0.4
@@ -33,7 +33,7 @@ _IK_CANDIDATES = 4
 _IK_TILT = (0.6, 1.0)
 """Blend of the approach axis from its start toward pointing at the place (1: straight at it).
 Measured on the drawer handle at d = 0.05: 0 (kept) accepts ~5 % of IK solutions, 0.3-0.7 ~35 %;
-at d = 0.02 (0.3, 0.7) built 8/40 starts and (0.6, 1.0) 24/40 (radius as above)."""
+at d = 0.02 tilting further builds more starts (with the radius above: see there)."""
 _IK_MAX_TURN = np.pi / 2
 """Largest turn (rad) of the hand about its approach axis; ±90° covers both finger spreads."""
 
