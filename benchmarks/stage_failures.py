@@ -5,7 +5,8 @@ target from the end states kept for the subtask before it (what it trains and ch
 drawn uniformly), or with ``--constructed`` from its init literals built on LIBERO's initial
 states, and classifies every episode that ends without success: whether an object the goal
 names was held at the start and lost on the way (each finger pad on it, under the plan's grasp
-rule; the step it was first lost), and which atoms of the goal fail at the end. Shows whether
+rule; the step it was first lost), and which atoms of the goal fail at the end; also the median
+height of the goal's first object above its second at the starts. Shows whether
 a subtask drops the object, holds it where the goal is not met, or runs out of time. With
 ``--still`` the arm stands still with the fingers closed instead of the policy moving it: does
 the start itself keep its hold?
@@ -48,12 +49,17 @@ def main() -> None:
     objects = sorted(named & set(scene_env.scene.index.objects))
     held = {obj: grasped_test(sampler.resolver, sampler.resolver.place(Name(obj)))
             for obj in objects}
+    first = next(atoms(starts.target.goal)).args
+    pair = [sampler.resolver.place(Name(str(getattr(a, "text", a)))).box for a in first[:2]]
     rng = np.random.default_rng(args.seed)
+    heights: list[float] = []
     outcomes: Counter[str] = Counter()
     lost_at: list[int] = []
     for i in range(args.episodes):
         obs = starts.reset(i, rng)
         data = scene_env.scene.data
+        if len(pair) == 2:
+            heights.append(float(pair[0].position(data)[2] - pair[1].position(data)[2]))
         holding = {obj for obj, test in held.items() if test(data)}
         lost: list[str] = []
         success = False
@@ -76,6 +82,8 @@ def main() -> None:
     parts = ", ".join(f"{label}: {n}" for label, n in outcomes.most_common())
     drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
+    if heights:
+        drops += f"; start height above {getattr(first[1], 'text', first[1])}: median {np.median(heights):.3f} m"
     actor = "arm still, fingers closed" if args.still else "the policy"
     line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
             f"{args.stage} from {starts.description}, {actor}, {args.episodes} episodes: "
