@@ -83,7 +83,8 @@ def main() -> None:
     drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
     if heights:
-        drops += f"; start height above {getattr(first[1], 'text', first[1])}: median {np.median(heights):.3f} m"
+        below = getattr(first[1], "text", first[1])
+        drops += f"; start height above {below}: median {np.median(heights):.3f} m"
     actor = "arm still, fingers closed" if args.still else "the policy"
     line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
             f"{args.stage} from {starts.description}, {actor}, {args.episodes} episodes: "
