@@ -10,7 +10,9 @@ is within H m of the support's top (and stay open); without it the object is hel
 goal holds. Success is the stage's own goal at its target (an `On` literal names the object
 and the support). Also reports the object's tilt at the start (the cosine between its z axis
 and the world's) and the gripper's (its approach axis from straight down): a hold in which the
-object hangs tilted is one the policy must correct. Actions follow the plan's control mode.
+object hangs tilted is one the policy must correct; and how many starts have an arm joint at
+its limit (within `AT_LIMIT` rad): a stretched arm cannot move the object where it must go.
+Actions follow the plan's control mode.
 
     python3 benchmarks/scripted_place.py runs/bench_bowl_v4/leacl-s0 --stage place_bowl
 """
@@ -24,11 +26,14 @@ import numpy as np
 from result_line import report  # benchmarks/result_line.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
+from leacl.sim.robot import ARM_JOINTS
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
 
 FULL_SPEED = 0.05
 """Position error (m) at which the scripted controller commands a full-scale action."""
+AT_LIMIT = 0.02
+"""An arm joint this close (rad) to an end of its range is at its limit."""
 
 
 def main() -> None:
@@ -52,8 +57,11 @@ def main() -> None:
     resolver = InitSampler(scene).resolver
     obj_box, support_box = resolver.place(obj).box, resolver.place(support).box
     obj_body = resolver.entity_body(obj)
+    model = scene.model
+    arm = [model.joint(name).id for name in ARM_JOINTS]
+    arm_qpos, arm_range = model.jnt_qposadr[arm], model.jnt_range[arm]
     rng = np.random.default_rng(0)
-    placed, tilts, swing, wrist = 0, [], [], []
+    placed, tilts, swing, wrist, limited = 0, [], [], [], []
     for i in range(args.episodes):
         starts.reset(i, rng)
         data = scene.data
@@ -61,6 +69,9 @@ def main() -> None:
         swing.append(float(np.linalg.norm(data.cvel[obj_body][:3])))
         approach = data.site_xmat[scene.index.eef_site_id].reshape(3, 3)[:, 2]
         wrist.append(float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))))
+        q = data.qpos[arm_qpos]
+        margin = np.minimum(q - arm_range[:, 0], arm_range[:, 1] - q)
+        limited.append([ARM_JOINTS[j] for j in np.flatnonzero(margin < AT_LIMIT)])
         released = False
         for step in range(starts.stage.horizon):
             error = support_box.position(data)[:2] - obj_box.position(data)[:2]
@@ -83,13 +94,16 @@ def main() -> None:
     mode = (f"released {args.release} m above the support" if args.release is not None
             else "held until the goal holds")
     tilt = np.array(tilts)
+    at_limit = sorted({name for names in limited for name in names})
     line = (f"- {args.run.name}, {args.stage}: a scripted place ({waited}align within "
             f"{args.align} m, lower, {mode}) reaches the goal from {placed}/{args.episodes} "
             f"{starts.description} ({placed / args.episodes:.0%}); object tilt cos at the start: "
             f"median {np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9 (median "
             f"{np.degrees(np.arccos(np.median(tilt))):.0f}°); gripper tilt from pointing down: "
             f"median {np.median(wrist):.0f}°; angular speed at the start: median "
-            f"{np.median(swing):.2f} rad/s; checkpoint {starts.checkpoint.name} "
+            f"{np.median(swing):.2f} rad/s; an arm joint at its limit in "
+            f"{sum(map(bool, limited))}/{args.episodes} starts ({', '.join(at_limit) or 'none'}); "
+            f"checkpoint {starts.checkpoint.name} "
             f"({starts.steps:,} env steps, grasp rule {starts.plan.grasp_rule}, control "
             f"{starts.plan.control})")
     report(line, args.out, "benchmarks/scripted_place.py")
