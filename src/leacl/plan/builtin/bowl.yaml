@@ -94,13 +94,12 @@ subtasks:
     sets: goal
     doc: xy tolerance around the plate (m; over the plate always counts)
   - name: z
-    low: 0.06
+    low: 0.1
     high: 0.3
     easy: high
     sets: goal
-    doc: the bowl ends within this distance of the plate (m; its bottom within ~6 cm of the
-      plate's top at 0.08), carried low and within the arm's comfortable reach, so putting it
-      down is letting go
+    doc: the bowl ends within this distance of the plate (m), so it is carried low, not lifted
+      out of the arm's comfortable reach
   - name: r
     low: 0.3
     high: 1.0
@@ -109,16 +108,16 @@ subtasks:
     doc: start with the bowl in hand within this xy distance of the plate (m)
   ladder:
   - {d: 0.1, z: 0.3, r: 0.3}
-  - {d: 0.05, z: 0.15, r: 0.35}
-  - {d: 0.03, z: 0.08, r: 0.45}
-  - {d: 0.03, z: 0.08, r: 1.0}
+  - {d: 0.05, z: 0.2, r: 0.35}
+  - {d: 0.03, z: 0.15, r: 0.45}
+  - {d: 0.03, z: 0.15, r: 1.0}
 - name: place_bowl
   text: put the bowl down on the plate
   goal: (On white_bowl_1 plate_1)
   init:
   - (Proximity white_bowl_1 plate_1 ?r)
   start: previous
-  horizon: 60
+  horizon: 80
   params:
   - name: r
     low: 0.05
@@ -126,8 +125,9 @@ subtasks:
     easy: low
     sets: init
     doc: start with the bowl in hand within this distance of the plate (m; carry_bowl ends
-      within 0.08)
+      within 0.15)
   ladder:
   - {r: 0.05}
-  - {r: 0.065}
   - {r: 0.08}
+  - {r: 0.11}
+  - {r: 0.15}
