@@ -2,10 +2,10 @@
 
 From the starts of ``--stage`` (the end states kept for the subtask before it, or with
 ``--constructed`` its init literals built by the samplers), reports how many starts have an arm
-joint within `AT_LIMIT` rad of its range's end (the elbow at its limit is a straight arm, which
-can neither reach further nor bend down), and where the end effector is relative to the
-object the stage's goal names: its offset from the object's centre along the horizontal line
-from the robot's base to the object (positive = the object's far side).
+joint within `scripted_starts.AT_LIMIT` rad of its range's end (the elbow at its limit is a
+straight arm, which can neither reach further nor bend down), and where the end effector is
+relative to the object the stage's goal names: its offset from the object's centre along the
+horizontal line from the robot's base to the object (positive = the object's far side).
 
     python3 benchmarks/arm_posture.py runs/bench_bowl_v9/leacl-s0 --stage lift_bowl
 """
@@ -17,14 +17,14 @@ import sys
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
+from scripted_starts import (  # benchmarks/scripted_starts.py
+    add_arguments,
+    joints_at_limit,
+    scripted_starts,
+)
 
-from leacl.sim.robot import ARM_JOINTS
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
-
-AT_LIMIT = 0.02
-"""An arm joint this close (rad) to an end of its range is at its limit."""
 
 
 def main() -> None:
@@ -39,17 +39,13 @@ def main() -> None:
     scene = starts.scene_env.scene
     model, data = scene.model, scene.data
     box = InitSampler(scene).resolver.place(obj).box
-    arm = [model.joint(name).id for name in ARM_JOINTS]
-    qpos_at, ranges = model.jnt_qposadr[arm], model.jnt_range[arm]
     base = data.xpos[model.body("robot0_base").id]
     rng = np.random.default_rng(0)
     limited: dict[str, int] = {}
     any_limit, offsets = 0, []
     for i in range(args.episodes):
         starts.reset(i, rng)
-        q = data.qpos[qpos_at]
-        at = [ARM_JOINTS[j] for j in np.flatnonzero(
-            np.minimum(q - ranges[:, 0], ranges[:, 1] - q) < AT_LIMIT)]
+        at = joints_at_limit(model, data)
         any_limit += bool(at)
         for name in at:
             limited[name] = limited.get(name, 0) + 1

@@ -11,7 +11,7 @@ goal holds. Success is the stage's own goal at its target (an `On` literal names
 and the support). Also reports the object's tilt at the start (the cosine between its z axis
 and the world's) and the gripper's (its approach axis from straight down): a hold in which the
 object hangs tilted is one the policy must correct; and how many starts have an arm joint at
-its limit (within `AT_LIMIT` rad): a stretched arm cannot move the object where it must go.
+its limit (`scripted_starts.AT_LIMIT`): a stretched arm cannot move the object where it must go.
 Actions follow the plan's control mode.
 
     python3 benchmarks/scripted_place.py runs/bench_bowl_v4/leacl-s0 --stage place_bowl
@@ -24,16 +24,17 @@ import sys
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
+from scripted_starts import (  # benchmarks/scripted_starts.py
+    add_arguments,
+    joints_at_limit,
+    scripted_starts,
+)
 
-from leacl.sim.robot import ARM_JOINTS
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
 
 FULL_SPEED = 0.05
 """Position error (m) at which the scripted controller commands a full-scale action."""
-AT_LIMIT = 0.02
-"""An arm joint this close (rad) to an end of its range is at its limit."""
 
 
 def main() -> None:
@@ -57,9 +58,6 @@ def main() -> None:
     resolver = InitSampler(scene).resolver
     obj_box, support_box = resolver.place(obj).box, resolver.place(support).box
     obj_body = resolver.entity_body(obj)
-    model = scene.model
-    arm = [model.joint(name).id for name in ARM_JOINTS]
-    arm_qpos, arm_range = model.jnt_qposadr[arm], model.jnt_range[arm]
     rng = np.random.default_rng(0)
     placed, tilts, swing, wrist, limited = 0, [], [], [], []
     for i in range(args.episodes):
@@ -69,9 +67,7 @@ def main() -> None:
         swing.append(float(np.linalg.norm(data.cvel[obj_body][:3])))
         approach = data.site_xmat[scene.index.eef_site_id].reshape(3, 3)[:, 2]
         wrist.append(float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))))
-        q = data.qpos[arm_qpos]
-        margin = np.minimum(q - arm_range[:, 0], arm_range[:, 1] - q)
-        limited.append([ARM_JOINTS[j] for j in np.flatnonzero(margin < AT_LIMIT)])
+        limited.append(joints_at_limit(scene.model, data))
         released = False
         for step in range(starts.stage.horizon):
             error = support_box.position(data)[:2] - obj_box.position(data)[:2]

@@ -19,11 +19,23 @@ import numpy as np
 
 from leacl.plan import instantiate, load_plan
 from leacl.plan.plan import Plan
+from leacl.sim.robot import ARM_JOINTS
 from leacl.spec.instance import Instance
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
 from leacl.train.stages import Stage, stages_for
+
+AT_LIMIT = 0.02
+"""An arm joint this close (rad) to an end of its range is at its limit."""
+
+
+def joints_at_limit(model: Any, data: Any) -> list[str]:
+    """The arm joints (`ARM_JOINTS`) within `AT_LIMIT` of an end of their range in ``data``."""
+    ids = [model.joint(name).id for name in ARM_JOINTS]
+    q, ranges = data.qpos[model.jnt_qposadr[ids]], model.jnt_range[ids]
+    margin = np.minimum(q - ranges[:, 0], ranges[:, 1] - q)
+    return [ARM_JOINTS[j] for j in np.flatnonzero(margin < AT_LIMIT)]
 
 
 def add_arguments(parser: argparse.ArgumentParser, what: str) -> None:
