@@ -40,10 +40,11 @@ def main() -> None:
                              "arm first reaches a joint limit")
     args = parser.parse_args()
     starts = scripted_starts(args)
-    named = [a.args[0] for a in atoms(starts.target.goal) if a.args]
+    named = [a.args[0] for a in atoms(starts.target.goal)
+             if a.args and isinstance(a.args[0], Name)]
     if not named:
         sys.exit(f"error: {args.stage}'s goal names no object")
-    obj = Name(str(getattr(named[0], "text", named[0])))
+    obj = named[0]
     scene = starts.scene_env.scene
     model, data = scene.model, scene.data
     box = InitSampler(scene).resolver.place(obj).box

@@ -49,8 +49,8 @@ def main() -> None:
     objects = sorted(named & set(scene_env.scene.index.objects))
     held = {obj: grasped_test(sampler.resolver, sampler.resolver.place(Name(obj)))
             for obj in objects}
-    first = next(atoms(starts.target.goal)).args
-    pair = [sampler.resolver.place(Name(str(getattr(a, "text", a)))).box for a in first[:2]]
+    first = [a for a in next(atoms(starts.target.goal)).args if isinstance(a, Name)][:2]
+    pair = [sampler.resolver.place(name).box for name in first]
     rng = np.random.default_rng(args.seed)
     heights: list[float] = []
     outcomes: Counter[str] = Counter()
@@ -83,8 +83,7 @@ def main() -> None:
     drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
     if heights:
-        below = getattr(first[1], "text", first[1])
-        drops += f"; start height above {below}: median {np.median(heights):.3f} m"
+        drops += f"; start height above {first[1].text}: median {np.median(heights):.3f} m"
     actor = "arm still, fingers closed" if args.still else "the policy"
     line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
             f"{args.stage} from {starts.description}, {actor}, {args.episodes} episodes: "
