@@ -48,7 +48,7 @@ subtasks:
   - (Reach robot0_gripper white_bowl_1 0.05)
   start: previous
   horizon: 60
-  hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
+  hold: 1  # counted at the first pinch; the lift below tests that it lasts (docs/plans.md, "Lasting success")
   params:
   - name: a
     low: 0.5
@@ -68,6 +68,7 @@ subtasks:
   - (Grasp white_bowl_1)
   start: previous
   horizon: 50
+  hold: 10  # the bowl must stay up 0.5 s: a pinch that slips does not count
   params:
   - name: h
     low: 0.0
@@ -77,8 +78,8 @@ subtasks:
     doc: height of the bowl's bottom above the microwave's top (m)
   ladder:
   - {h: 0.0}
+  - {h: 0.01}
   - {h: 0.02}
-  - {h: 0.05}
 - name: carry_bowl
   text: carry the bowl low over the plate
   goal: (And (Align white_bowl_1 plate_1 ?d) (Proximity white_bowl_1 plate_1 ?z))
