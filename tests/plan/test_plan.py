@@ -19,7 +19,7 @@ from leacl.plan import (
 )
 from leacl.plan.plan import (
     CARRYING_SETTINGS,
-    GRASP_HOLD,
+    LASTING_HOLD,
     carries_objects,
     with_carrying_settings,
 )
@@ -180,14 +180,20 @@ def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
     assert all(s.spec.hold == 1 for s in drawer.subtasks)  # no object carried: LIBERO's rule
     chosen = with_carrying_settings({**unset, "control": "pose"}, "<test>")
     assert (chosen.grasp_rule, chosen.control) == ("pinch", "pose")  # the author's choice kept
-    # The subtask that grasps the bowl gets the lasting-success hold unless set.
+    # The lift proves the grasp lasts: it gets the lasting-success hold unless set.
     no_holds = {**unset, "subtasks": [{k: v for k, v in sub.items() if k != "hold"}
                                       for sub in unset["subtasks"]]}
     holds = {s.name: s.spec.hold for s in with_carrying_settings(no_holds, "<test>").subtasks}
-    assert holds == {"reach_bowl": 1, "grasp_bowl": GRASP_HOLD, "lift_bowl": 1,
+    assert holds == {"reach_bowl": 1, "grasp_bowl": 1, "lift_bowl": LASTING_HOLD,
                      "carry_bowl": 1, "place_bowl": 1}
-    grasp_set = [dict(sub, hold=3) if sub["name"] == "grasp_bowl" else sub
-                 for sub in no_holds["subtasks"]]
-    kept = with_carrying_settings({**no_holds, "subtasks": grasp_set}, "<test>")
-    assert kept.subtasks[1].spec.hold == 3  # the author's own hold is kept
+    # Without a lift, the grasp itself must last.
+    no_lift = {**no_holds, "subtasks": [sub for sub in no_holds["subtasks"]
+                                        if sub["name"] != "lift_bowl"]}
+    holds = {s.name: s.spec.hold for s in with_carrying_settings(no_lift, "<test>").subtasks}
+    assert holds == {"reach_bowl": 1, "grasp_bowl": LASTING_HOLD, "carry_bowl": 1,
+                     "place_bowl": 1}
+    lift_set = [dict(sub, hold=3) if sub["name"] == "lift_bowl" else sub
+                for sub in no_holds["subtasks"]]
+    kept = with_carrying_settings({**no_holds, "subtasks": lift_set}, "<test>")
+    assert kept.subtasks[2].spec.hold == 3  # the author's own hold is kept
     assert "hold: 3" in dump_plan(kept) and "hold: 10" not in dump_plan(kept)

@@ -127,7 +127,6 @@ subtasks:
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
   horizon: 80
-  hold: 10
   params:
   - name: a
     low: 0.1
@@ -164,6 +163,7 @@ subtasks:
   - (Grasp moka_pot_1_handle_region)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: h
     low: 0.0

@@ -92,10 +92,10 @@ CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 """The grasp rule and control mode of a plan that carries objects (docs/plans.md, "Grasp rule
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
-GRASP_HOLD = 10
-"""Steps (0.5 s) a `Grasp` goal must hold in a row in a plan that carries objects, as in the
-team plans of tasks 2–5: a pinch that holds only while the fingers close does not count
-(docs/plans.md, "Lasting success", also for why other goals keep 1)."""
+LASTING_HOLD = 10
+"""Steps (0.5 s) in a row that the goal proving a held object lasts must hold, in a plan that
+carries objects (docs/plans.md, "Lasting success"): a `Lift` goal's when the plan lifts, else a
+`Grasp` goal's. A pinch that holds only while the fingers close does not count."""
 
 
 def formulas_carry(formulas: Iterable[Formula]) -> bool:
@@ -111,18 +111,20 @@ def carries_objects(plan: Plan) -> bool:
 
 def with_carrying_settings(data: dict[str, Any], source: str) -> Plan:
     """The plan of ``data`` (an author's plan dict); when it carries objects, each of
-    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and each subtask whose goal
-    grasps an object and that sets no ``hold`` gets `GRASP_HOLD` (at most half its
-    horizon)."""
+    `CARRYING_SETTINGS` that ``data`` leaves unset is filled in, and `LASTING_HOLD` (at most
+    half the horizon) goes to each subtask that sets no ``hold`` and whose goal lifts an object
+    or, in a plan whose goals lift nothing, grasps one."""
     plan = plan_from_dict(data, source=source)
     if not carries_objects(plan):
         return plan
     unset: dict[str, Any] = {key: value for key, value in CARRYING_SETTINGS.items()
                              if key not in data}
+    goal_predicates = [{a.predicate for a in atoms(sub.goal)} for sub in plan.subtasks]
+    proof = "Lift" if any("Lift" in preds for preds in goal_predicates) else "Grasp"
     subtasks = list(plan.subtasks)
     for i, (sub, raw) in enumerate(zip(plan.subtasks, data["subtasks"], strict=True)):
-        if "hold" not in raw and any(a.predicate == "Grasp" for a in atoms(sub.goal)):
-            hold = max(1, min(GRASP_HOLD, sub.spec.horizon // 2))
+        if "hold" not in raw and proof in goal_predicates[i]:
+            hold = max(1, min(LASTING_HOLD, sub.spec.horizon // 2))
             subtasks[i] = replace(sub, spec=sub.spec.model_copy(update={"hold": hold}))
     if tuple(subtasks) != plan.subtasks:
         unset["subtasks"] = [sub.spec for sub in subtasks]

@@ -35,7 +35,7 @@ subtasks:
   - (Reach robot0_gripper ketchup_1_grasp_region 0.05)
   start: previous
   horizon: 60
-  hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
+  hold: 1  # counted at the first pinch; the lift below tests that it lasts (docs/plans.md, "Lasting success")
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
@@ -50,6 +50,7 @@ subtasks:
   - (Grasp ketchup_1_grasp_region)
   start: previous
   horizon: 60
+  hold: 10  # the bottle must stay up 0.5 s: a pinch that slips does not count
   params:
   - {name: h, low: -0.1, high: 0.03, easy: low, sets: goal, doc: bottom above the basket's top (m)}
   ladder:

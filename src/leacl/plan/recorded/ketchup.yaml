@@ -51,7 +51,6 @@ subtasks:
   - (Reach robot0_gripper ketchup_1_grasp_region ?r)
   start: previous
   horizon: 80
-  hold: 10
   params:
   - name: a
     low: 0.1
@@ -87,6 +86,7 @@ subtasks:
   - (Grasp ketchup_1_grasp_region)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: h
     low: 0.0

@@ -51,7 +51,6 @@ subtasks:
   - (Reach robot0_gripper white_yellow_mug_1 ?r)
   start: previous
   horizon: 80
-  hold: 10
   params:
   - name: a
     low: 0.1
@@ -87,6 +86,7 @@ subtasks:
   - (Grasp white_yellow_mug_1)
   start: previous
   horizon: 80
+  hold: 10
   params:
   - name: h
     low: 0.0
