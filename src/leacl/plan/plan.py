@@ -93,9 +93,9 @@ CARRYING_SETTINGS = {"grasp": "pinch", "control": "top-down"}
 and control mode"): the team plans of tasks 2–5 use them, and the authors write them too."""
 
 LASTING_HOLD = 10
-"""Steps (0.5 s) in a row that the goal proving a held object lasts must hold, in a plan that
-carries objects (docs/plans.md, "Lasting success"): a `Lift` goal's when the plan lifts, else a
-`Grasp` goal's. A pinch that holds only while the fingers close does not count."""
+"""Policy steps (0.5 s) in a row that, in a plan that carries objects, the goal showing a hold
+lasts must hold: each `Lift` goal when the plan lifts, else each `Grasp` goal (docs/plans.md,
+"Lasting success"). A pinch that holds only while the fingers close does not count."""
 
 
 def formulas_carry(formulas: Iterable[Formula]) -> bool:
