@@ -42,6 +42,9 @@ class TrainConfig:
     n_steps: int = 512
     batch_size: int = 64
     net_arch: list[int] = field(default_factory=lambda: [128, 128])
+    log_std_init: float = 0.0
+    """Initial log standard deviation of the policy's Gaussian actions (SB3's default 0: std 1
+    on actions in [-1, 1]); one value for every action dimension and subtask."""
     success_threshold: float = 0.9
     """A subtask is done when held-out success at its target parameters reaches this."""
     eval_episodes: int = 20
@@ -107,6 +110,8 @@ class TrainConfig:
         if not (self.start_half_life >= 0.0 and math.isfinite(self.start_half_life)):
             raise ValueError(f"start_half_life must be a finite number >= 0, got "
                              f"{self.start_half_life}")
+        if not math.isfinite(self.log_std_init):
+            raise ValueError(f"log_std_init must be a finite number, got {self.log_std_init}")
         if not self.handoff_weight >= 0.0:
             raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:

@@ -29,13 +29,14 @@ def adam_kwargs() -> dict[str, bool]:
 
 
 def new_ppo(config: TrainConfig, env: VecEnv, tensorboard_dir: Path | None) -> PPO:
-    """A fresh PPO for ``config`` (lr, n_steps, minibatch, net_arch, seed, device)."""
+    """A fresh PPO for ``config`` (lr, n_steps, minibatch, net_arch, log_std_init, seed,
+    device)."""
     return PPO(
         "MlpPolicy", env, learning_rate=config.learning_rate, n_steps=config.n_steps,
         batch_size=config.batch_size, seed=config.seed, device=config.device, verbose=0,
         tensorboard_log=str(tensorboard_dir) if tensorboard_dir is not None else None,
         policy_kwargs={"net_arch": {"pi": list(config.net_arch), "vf": list(config.net_arch)},
-                       "optimizer_kwargs": adam_kwargs()},
+                       "log_std_init": config.log_std_init, "optimizer_kwargs": adam_kwargs()},
     )
 
 
