@@ -81,37 +81,32 @@ subtasks:
   - {h: 0.01}
   - {h: 0.02}
 - name: carry_bowl
-  text: carry the bowl low over the plate
+  text: carry the bowl over the plate
   goal: (And (Align white_bowl_1 plate_1 ?d) (Proximity white_bowl_1 plate_1 ?z))
   init:
-  - (Align white_bowl_1 plate_1 ?r)
+  - (Grasp white_bowl_1)
   start: previous
   horizon: 100
   params:
   - name: d
     low: 0.02
-    high: 0.2
+    high: 0.25
     easy: high
     sets: goal
-    doc: xy tolerance around the plate (m; over the plate always counts)
+    doc: xy tolerance around the plate (m; over the plate always counts); the lifted bowl
+      starts 0.2-0.35 m from it
   - name: z
     low: 0.1
-    high: 0.3
+    high: 0.5
     easy: high
     sets: goal
-    doc: the bowl ends within this distance of the plate (m), so it is carried low, not lifted
-      out of the arm's comfortable reach
-  - name: r
-    low: 0.3
-    high: 1.0
-    easy: low
-    sets: init
-    doc: start with the bowl in hand within this xy distance of the plate (m)
+    doc: the bowl ends within this distance of the plate (m), so it is not raised out of the
+      arm's comfortable reach; the descent is the place's
   ladder:
-  - {d: 0.1, z: 0.3, r: 0.3}
-  - {d: 0.05, z: 0.2, r: 0.35}
-  - {d: 0.03, z: 0.15, r: 0.45}
-  - {d: 0.03, z: 0.15, r: 1.0}
+  - {d: 0.2, z: 0.5}
+  - {d: 0.12, z: 0.45}
+  - {d: 0.06, z: 0.4}
+  - {d: 0.03, z: 0.4}
 - name: place_bowl
   text: put the bowl down on the plate
   goal: (On white_bowl_1 plate_1)
@@ -122,13 +117,14 @@ subtasks:
   params:
   - name: r
     low: 0.05
-    high: 0.3
+    high: 0.45
     easy: low
     sets: init
     doc: start with the bowl in hand within this distance of the plate (m; carry_bowl ends
-      within 0.15)
+      within 0.4, at about the height it was lifted to)
   ladder:
   - {r: 0.05}
-  - {r: 0.08}
-  - {r: 0.11}
-  - {r: 0.15}
+  - {r: 0.1}
+  - {r: 0.2}
+  - {r: 0.3}
+  - {r: 0.4}
