@@ -24,7 +24,7 @@ from leacl.spec.instance import Instance
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
-from leacl.train.stages import Stage, stages_for
+from leacl.train.stages import GoalEncoder, Stage, stages_for
 
 AT_LIMIT = 0.02
 """An arm joint this close (rad) to an end of its range is at its limit."""
@@ -65,6 +65,13 @@ class ScriptedStarts:
     constructed: bool
     goal_encoding: np.ndarray
     """The goal slot a policy is given for the subtask at its target."""
+    encoder: GoalEncoder
+    index: int
+    """The subtask's position in the plan."""
+
+    def encoding(self, params: dict[str, float]) -> np.ndarray:
+        """The goal slot for the subtask at ``params`` (a rung of its ladder)."""
+        return self.encoder.encode(self.index, params)
 
     @property
     def scene_env(self) -> Any:
@@ -119,4 +126,5 @@ def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
     env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
     encoding = curriculum.encoder.encode(k, stage.subtask.target_params)
     return ScriptedStarts(plan, names, stage, instantiate(stage.subtask), ckpt,
-                          int(progress["steps"]), pool, env, args.constructed, encoding)
+                          int(progress["steps"]), pool, env, args.constructed, encoding,
+                          curriculum.encoder, k)

@@ -111,13 +111,19 @@ def _row(r: dict) -> str:
 def _subtask_table(r: dict) -> str:
     """Per subtask of one run: where training ended it and how well it did."""
     lines = [f"Subtasks of the `{r['method']}` run:", "",
-             "| subtask | env steps | episodes | train success (every rung) | "
-             "held-out success (target) | ended by |", "|---|---:|---:|---:|---:|---|"]
+             "| subtask | env steps | episodes | train success (every rung) | starts built | "
+             "held-out success (target) | ended by |", "|---|---:|---:|---:|---:|---:|---|"]
     for s in r["stages"]:
         held = "-" if s.get("eval_success") is None else f"{s['eval_success']:.0%}"
         rate = s["successes"] / s["episodes"] if s["episodes"] else 0.0
+        built = (f"{s['constructed'] / s['episodes']:.0%}"
+                 if s["episodes"] and "constructed" in s else "-")
         lines.append(f"| {s['name']} | {s['steps']:,} | {s['episodes']:,} | {rate:.0%} | "
-                     f"{held} | {s['reason'] or '-'} |")
+                     f"{built} | {held} | {s['reason'] or '-'} |")
+    lines += ["", "Starts built: the share of the subtask's episodes whose init literals had to be "
+              "constructed; the rest started as the base state (the previous subtask's end "
+              "state, or LIBERO's initial state) already was. A ladder whose start parameter "
+              "should make early rungs easier builds starts on them."]
     return "\n".join(lines)
 
 

@@ -141,7 +141,8 @@ def test_an_object_out_of_reach_is_reported_and_rolled_back(scenes) -> None:
 def test_an_episode_started_from_a_held_end_state_still_holds():
     """`start: previous`: the end state of a subtask that ended holding the object (with the
     finger command, `get_start_state`) starts the next episode holding it, whether or not its
-    init literal (already true) is constructed again."""
+    init literal (already true) is constructed again; the reset's info says whether a literal
+    was constructed."""
     from leacl.sim.env import LiberoEnv
     from leacl.spec.instance import Instance
 
@@ -149,12 +150,14 @@ def test_an_episode_started_from_a_held_end_state_still_holds():
     try:
         lift, _ = parse_formula("(Lift white_bowl_1 0.02)")
         grasp, _ = parse_formula("(Grasp white_bowl_1)")
-        env.reset(seed=0, options={"instance": Instance(goal=lift, init=(lift,))})
+        info = env.reset(seed=0, options={"instance": Instance(goal=lift, init=(lift,))})[1]
+        assert info["start_constructed"] == 1
         held = env.get_start_state()
         assert len(held) == env.scene.index.state_size + 2
         for init in ((), (grasp,)):
-            env.reset(seed=1, options={"sim_state": held,
-                                       "instance": Instance(goal=lift, init=init)})
+            info = env.reset(seed=1, options={"sim_state": held,
+                                              "instance": Instance(goal=lift, init=init)})[1]
+            assert info["start_constructed"] == 0  # the held end state already satisfies it
             for _ in range(5):
                 env.step(np.zeros(7))
             assert holds(env.scene, "(Lift white_bowl_1)"), f"dropped (init {init})"

@@ -134,8 +134,8 @@ def test_open_microwave_fraction_from_closed(mug) -> None:
         state.set_articulation(scene, "microwave_1_microjoint", 0.0)
         state.commit(scene)
         assert not holds(scene, "(Open microwave_1 0.5)")
-        realize(scene, [literal("(Open microwave_1 0.5)")], np.random.default_rng(seed))
-        assert holds(scene, "(Open microwave_1 0.5)")
+        built = realize(scene, [literal("(Open microwave_1 0.5)")], np.random.default_rng(seed))
+        assert holds(scene, "(Open microwave_1 0.5)") and built == 1
         assert -2.094 <= joint(scene, "microwave_1_microjoint") < 0.5 * -1.3
 
 
@@ -154,8 +154,9 @@ def test_literal_that_already_holds_is_left_alone(mug) -> None:
     state.soft_reset(scene, base)
     assert holds(scene, "(Open microwave_1 0.5)")
     before = state.get_flat_state(scene)
-    realize(scene, [literal("(Open microwave_1 0.5)")], np.random.default_rng(0))
+    built = realize(scene, [literal("(Open microwave_1 0.5)")], np.random.default_rng(0))
     np.testing.assert_array_equal(state.get_flat_state(scene), before)
+    assert built == 0
 
 
 # --- Reach ------------------------------------------------------------------------------------

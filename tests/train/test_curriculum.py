@@ -146,3 +146,18 @@ def test_start_half_life_picks_the_start_of_the_next_stage(plan):
 def test_start_half_life_must_not_be_negative():
     with pytest.raises(ValueError, match="start_half_life"):
         TrainConfig(plan="drawer", out="unused", start_half_life=-1.0)
+
+
+def test_constructed_starts_are_counted_and_reported(plan):
+    cur = make(plan)
+    for i in range(10):
+        spec = cur.next_episode()
+        cur.report({"stage": spec.stage, "task_id": spec.task_id, "is_success": False,
+                    "at_target": spec.at_target, "start_constructed": i < 3}, 0.0)
+    rec = cur.records[0]
+    assert (rec.episodes, rec.constructed) == (10, 3)
+    assert cur.metrics()["starts_constructed/reach_handle"] == pytest.approx(0.3)
+    restored = make(plan)
+    restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
+    assert restored.records[0].constructed == 3
+    assert restored.metrics()["starts_constructed/reach_handle"] == pytest.approx(0.3)

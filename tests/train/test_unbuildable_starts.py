@@ -134,3 +134,28 @@ def test_a_hold_counts_success_only_once_the_goal_held_that_many_steps_in_a_row(
     assert rewards == [0.0] * 6 + [1.0] and ends == [False] * 6 + [True]
     assert steps[-1][4]["is_success"] and steps[-1][4]["episode_steps"] == 7
     assert not any(s[4]["is_success"] for s in steps[:-1])
+
+
+class CountedStarts(FlakyStarts):
+    """Says, as `LiberoEnv` does, whether its reset had to construct the init literals."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.satisfied = False
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        constructed = 0 if self.satisfied else len(options["instance"].init)
+        return obs, {**info, "start_constructed": constructed}
+
+
+def test_the_final_info_says_whether_the_start_was_constructed():
+    inner = CountedStarts()
+    env = EpisodeEnv(inner)
+    seen = []
+    for satisfied in (False, True):
+        inner.satisfied = satisfied
+        env.queue_episode(spec())
+        env.reset()
+        seen.append(env.step(np.zeros(1))[4]["start_constructed"])
+    assert seen == [True, False]

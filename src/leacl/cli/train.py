@@ -147,17 +147,21 @@ def run(
 def _print_stages(stages: list[dict], title: str) -> None:
     table = Table(title=title)
     for col in ("subtask", "env steps", "episodes", "train success (every rung)",
-                "held-out (target)", "ended by"):
+                "starts built", "held-out (target)", "ended by"):
         table.add_column(col)
     for s in stages:
         rate = f"{s['successes'] / s['episodes']:.2f}" if s["episodes"] else "-"
+        built = (f"{s['constructed'] / s['episodes']:.2f}"
+                 if s["episodes"] and "constructed" in s else "-")
         held = f"{s['eval_success']:.2f}" if s["eval_success"] is not None else "-"
-        table.add_row(s["name"], f"{s['steps']:,}", str(s["episodes"]), rate, held,
+        table.add_row(s["name"], f"{s['steps']:,}", str(s["episodes"]), rate, built, held,
                       s["reason"] or "-")
     console.print(table)
     console.print("train success counts every training episode, easy rungs and replays "
-                  "included; held-out is the subtask at its target; the chained result below "
-                  "is what counts.", style="dim")
+                  "included; starts built: the share of episodes whose init literals had to be "
+                  "constructed (the rest started as the base state was); held-out is the "
+                  "subtask at its target; the chained result below is what counts.",
+                  style="dim")
 
 
 def _print_eval(result: Any) -> None:

@@ -126,6 +126,10 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             ``goal_encoding``: values for the ``goal`` observation slot.
             ``shaping``: weight w of LEAGUE's dense shaping for the instance's goal (0: off):
             each step then pays ``success + w·(γ·φ(s') − φ(s))`` (:mod:`leacl.sim.shaping`).
+
+        The info holds ``is_success`` (the goal already holds) and, with an ``instance``,
+        ``start_constructed``: how many of its init literals had to be built (0: the start
+        state already satisfied them).
         """
         super().reset(seed=seed)
         options = dict(options or {})
@@ -144,8 +148,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         state.soft_reset(self.scene, flat[:size])
         if len(flat) == size + 2:
             self.scene.controller.gripper_command[:] = flat[size:]
+        built = None
         if options.get("instance") is not None:
-            self._apply_instance(options["instance"])
+            built = self._apply_instance(options["instance"])
         self._shaping = None
         weight = float(options.get("shaping") or 0.0)
         if weight:
@@ -156,7 +161,10 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         if "goal_encoding" in options:
             self.set_goal_encoding(options["goal_encoding"])
         self._steps = 0
-        return self._observe(), {"is_success": bool(self.goal_fn(self.scene))}
+        info: dict[str, Any] = {"is_success": bool(self.goal_fn(self.scene))}
+        if built is not None:
+            info["start_constructed"] = built
+        return self._observe(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         action = np.asarray(action, dtype=np.float64)
@@ -230,12 +238,14 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         return np.concatenate([state.get_flat_state(self.scene),
                                self.scene.controller.gripper_command])
 
-    def _apply_instance(self, instance: Instance) -> None:
+    def _apply_instance(self, instance: Instance) -> int:
         """Construct the instance's init literals on the restored state and make its goal this
-        episode's success test (see :mod:`leacl.sim.instances`)."""
+        episode's success test (see :mod:`leacl.sim.instances`); return how many literals had
+        to be constructed."""
         if not isinstance(instance, Instance):
             raise TypeError(f"options['instance'] must be a leacl Instance, got {type(instance)}")
-        self.goal_fn = self._applier().apply(instance, self.np_random)
+        self.goal_fn, built = self._applier().apply(instance, self.np_random)
+        return built
 
     def _applier(self) -> Any:
         if self._instances is None:

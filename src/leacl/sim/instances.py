@@ -25,7 +25,8 @@ _CACHE_SIZE = 1024
 
 
 class InstanceApplier:
-    """Per-scene helper: `apply(instance, rng)` sets up the start and returns the goal test."""
+    """Per-scene helper: `apply(instance, rng)` sets up the start and returns the goal test
+    with the number of init literals it had to construct."""
 
     def __init__(self, scene: Scene):
         self.scene = scene
@@ -63,13 +64,13 @@ class InstanceApplier:
         compiled = self.compiled(goal)
         return lambda scene: compiled(scene.data)
 
-    def apply(self, instance: Instance, rng: np.random.Generator) -> GoalFn:
-        """Construct `instance.init` on the current state; return the goal test.
+    def apply(self, instance: Instance, rng: np.random.Generator) -> tuple[GoalFn, int]:
+        """Construct `instance.init` on the current state; return the goal test and how many
+        init literals had to be constructed (0: the state already satisfied them all).
 
         The goal is compiled first so that a goal that does not fit the scene fails before any
         state is modified.
         """
         goal = self.goal_fn(instance.goal)
-        if instance.init:
-            sampler_for(self.scene).realize(instance.init, rng)
-        return goal
+        built = sampler_for(self.scene).realize(instance.init, rng) if instance.init else 0
+        return goal, built

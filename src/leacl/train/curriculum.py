@@ -52,18 +52,26 @@ class StageRecord:
     unbuilt: int = 0
     """Episodes whose start could not be built (run without their init literals, not
     learned from)."""
+    constructed: int = 0
+    """Episodes whose start had an init literal constructed, not taken as the base state was
+    (an earlier subtask's end state, or LIBERO's initial state)."""
+    recent_constructed: deque = field(default_factory=lambda: deque(maxlen=100))
+    """The same, per episode, for the last 100 (1.0: constructed)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "steps": self.steps, "episodes": self.episodes,
                 "successes": self.successes, "done": self.done, "reason": self.reason,
                 "eval_success": self.eval_success, "recent": list(self.recent),
-                "unbuilt": self.unbuilt}
+                "unbuilt": self.unbuilt, "constructed": self.constructed,
+                "recent_constructed": list(self.recent_constructed)}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StageRecord:
         rec = cls(data["name"], data["steps"], data["episodes"], data["successes"], data["done"],
-                  data["reason"], data["eval_success"], unbuilt=int(data.get("unbuilt", 0)))
+                  data["reason"], data["eval_success"], unbuilt=int(data.get("unbuilt", 0)),
+                  constructed=int(data.get("constructed", 0)))
         rec.recent.extend(data["recent"])
+        rec.recent_constructed.extend(data.get("recent_constructed", []))
         return rec
 
 
@@ -177,6 +185,9 @@ class Curriculum:
                 raise UnbuildableStart(rec.name, rec.unbuilt, str(info.get("start_error", "")))
             return
         rec.episodes += 1
+        constructed = bool(info.get("start_constructed", False))
+        rec.constructed += constructed
+        rec.recent_constructed.append(float(constructed))
         rec.successes += success
         rec.recent.append(float(success))
         if success and info.get("at_target") and "end_state" in info:
@@ -209,6 +220,8 @@ class Curriculum:
         for rec in self.records:
             if rec.recent:
                 out[f"success/{rec.name}"] = float(np.mean(rec.recent))
+            if rec.recent_constructed:
+                out[f"starts_constructed/{rec.name}"] = float(np.mean(rec.recent_constructed))
         for stage, teacher in zip(self.stages, self.teachers, strict=True):
             if teacher is not None:
                 out.update({f"teacher/{stage.name}/{k}": v for k, v in teacher.metrics().items()})

@@ -4,8 +4,10 @@ SB3 vector envs reset a finished env inside `step`, before the trainer sees the 
 next episode must already be waiting in the worker. The trainer keeps one episode queued per
 env (`queue_episode`); the wrapper starts it on reset, truncates at its horizon, counts a
 success (reward 1, episode end) only once the goal has held ``hold`` steps in a row, and tags the
-final `info` with the episode's task id, stage, whether it ran at the stage's target and — on
-success — its end state, which later stages start from. A start whose init literals cannot be
+final `info` with the episode's task id, stage, whether it ran at the stage's target, whether
+any init literal had to be constructed (``start_constructed``; False: the base state already
+satisfied them, as an earlier subtask's end state often does) and — on success — its end
+state, which later stages start from. A start whose init literals cannot be
 built on its base state (a held object out of reach there) is retried on other initial states
 of the task; if all fail, the episode runs from an initial state without the init literals and
 is marked ``start_built = False`` with the sampler's reason (``start_error``), so the trainer
@@ -89,6 +91,7 @@ class EpisodeEnv(gym.Wrapper):
         self._steps = 0
         self._start_built = True
         self._start_error = ""
+        self._start_constructed = False
         self._streak = 0
         """Steps in a row the current episode's goal has held."""
 
@@ -126,6 +129,7 @@ class EpisodeEnv(gym.Wrapper):
                     merged["instance"] = replace(spec.instance, init=())
                     obs, info = self.env.reset(seed=seed, options=merged)
                     self._start_built, self._start_error = False, str(err)
+        self._start_constructed = bool(info.get("start_constructed", 0))
         info["stage"] = spec.stage
         return obs, info
 
@@ -146,6 +150,7 @@ class EpisodeEnv(gym.Wrapper):
             info["episode_steps"] = self._steps
             info["at_target"] = spec.at_target
             info["start_built"] = self._start_built
+            info["start_constructed"] = self._start_constructed
             if not self._start_built:
                 info["start_error"] = self._start_error
             if info.get("is_success"):

@@ -39,12 +39,13 @@ def constructible_signatures() -> list[str]:
 
 
 def realize(scene: Scene, literals: Sequence[Formula], rng: np.random.Generator, *,
-            max_attempts: int = 20) -> None:
-    """Modify ``scene``'s state so that every literal holds; see :class:`InitSampler`.
+            max_attempts: int = 20) -> int:
+    """Modify ``scene``'s state so that every literal holds; see :class:`InitSampler`. Returns
+    how many literals had to be constructed (0: the state already satisfied them all).
 
     Uses one :class:`InitSampler` per scene (names resolved once, kept while the scene lives).
     """
-    sampler_for(scene).realize(literals, rng, max_attempts=max_attempts)
+    return sampler_for(scene).realize(literals, rng, max_attempts=max_attempts)
 
 
 def sampler_for(scene: Scene) -> InitSampler:
@@ -84,8 +85,9 @@ class InitSampler:
         return found
 
     def realize(self, literals: Sequence[Formula], rng: np.random.Generator, *,
-                max_attempts: int = 20) -> None:
-        """Make every literal hold, then ``mj_forward`` and resync the controller.
+                max_attempts: int = 20) -> int:
+        """Make every literal hold, then ``mj_forward`` and resync the controller; return how
+        many literals were constructed (0: the base state already satisfied them all).
 
         Literals that already hold are left alone. Families are constructed in a fixed order
         (joints, Reset, On/In, Reach or a hold, GripperOut) and all literals are re-checked at
@@ -125,6 +127,7 @@ class InitSampler:
         for c in built:
             if c.gripper_command is not None:
                 scene.controller.gripper_command[:] = c.gripper_command
+        return len(built)
 
     def compile(self, text: str) -> CompiledFormula:
         """A formula written in the task language, compiled on this scene."""
