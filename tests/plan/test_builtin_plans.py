@@ -1,8 +1,9 @@
 """The team-written plans for the five benchmark tasks load, and their starts can be built.
 
 Each subtask's easiest and target rungs are instantiated and reset in the task's scene: the
-init literals (held-object starts included) are constructed, and the goal of a rung whose start
-is constructed close to it is not what every start already satisfies.
+init literals (held-object starts included) are constructed, as the trainer builds them (a start
+that cannot be built on one initial state is tried on the next, up to `START_TRIES`), and the
+goal of a rung whose start is constructed close to it is not what every start already satisfies.
 """
 
 from __future__ import annotations
@@ -11,7 +12,9 @@ import numpy as np
 import pytest
 
 from leacl.plan import instantiate, load_plan, resolve_plan
+from leacl.sim.samplers.base import ConstructionError
 from leacl.sim.scene import BENCHMARK_SCENES
+from leacl.train.episode_env import START_TRIES
 
 TASKS = sorted(BENCHMARK_SCENES)
 SUBTASK_COUNTS = {"drawer": 2, "bowl": 5, "ketchup": 5, "moka": 4, "mug": 5}
@@ -40,10 +43,24 @@ def test_every_subtask_start_builds_at_both_ends_of_its_ladder(task):
             rungs = [sub.spec.ladder[0], sub.spec.ladder[-1]] if sub.spec.ladder else [{}]
             for rung in rungs:
                 instance = instantiate(sub, dict(rung))
-                at_start = [env.reset(seed=seed, options={"instance": instance})[1]["is_success"]
-                            for seed in range(3)]
+                at_start = [_built_start(env, instance, seed) for seed in range(3)]
                 assert np.isfinite(env.scene.data.qpos).all()
                 if sub.spec.params and rung is rungs[-1]:
                     assert not all(at_start), f"{sub.name} {rung}: the goal holds at the start"
     finally:
         env.close()
+
+
+def _built_start(env, instance, seed: int) -> bool:
+    """Reset to ``instance`` from initial state ``seed``, or the next ones as the trainer
+    would; whether its goal holds at the start."""
+    states = env.init_states
+    for attempt in range(START_TRIES):
+        try:
+            state = states[(seed + attempt) % len(states)]
+            return env.reset(seed=seed, options={"sim_state": state,
+                                                 "instance": instance})[1]["is_success"]
+        except ConstructionError:
+            if attempt == START_TRIES - 1:
+                raise
+    raise AssertionError("unreachable")

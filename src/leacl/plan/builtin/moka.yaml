@@ -57,11 +57,11 @@ subtasks:
   params:
   - {name: d, low: 0.02, high: 0.2, easy: high, sets: goal, doc: xy tolerance (m)}
   - {name: z, low: 0.15, high: 0.4, easy: high, sets: goal, doc: the pot ends within this distance of the cooking region (m) so it is carried low}
-  - {name: r, low: 0.25, high: 1.0, easy: low, sets: init, doc: start within this xy distance (m)}
+  - {name: r, low: 0.1, high: 1.0, easy: low, sets: init, doc: "start within this xy distance (m); the grasped pot is 0.2-0.25 m from the region, so tighter rungs build their starts"}
   ladder:
-  - {d: 0.05, z: 0.4, r: 0.25}
-  - {d: 0.03, z: 0.3, r: 0.35}
-  - {d: 0.02, z: 0.25, r: 0.5}
+  - {d: 0.05, z: 0.4, r: 0.1}
+  - {d: 0.03, z: 0.3, r: 0.15}
+  - {d: 0.02, z: 0.25, r: 0.2}
   - {d: 0.02, z: 0.25, r: 1.0}
 - name: place_pot
   text: set the pot down on the cooking region

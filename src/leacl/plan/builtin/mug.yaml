@@ -51,11 +51,9 @@ subtasks:
   start: previous
   horizon: 120
   params:
-  - {name: r, low: 0.4, high: 1.0, easy: low, sets: init, doc: start with the mug in hand within this distance (m; closer starts would put the hand under the microwave's roof)}
+  - {name: r, low: 0.35, high: 1.0, easy: low, sets: init, doc: "start with the mug in hand within this distance (m); the grasped mug is 0.3-0.4 m from the region, and closer starts would often put the hand under the microwave's roof"}
   ladder:
-  - {r: 0.4}
-  - {r: 0.5}
-  - {r: 0.7}
+  - {r: 0.35}
   - {r: 1.0}
 - name: release_mug
   text: let go of the mug and take the hand out of the heating region
