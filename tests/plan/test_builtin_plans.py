@@ -17,8 +17,9 @@ from leacl.sim.scene import BENCHMARK_SCENES
 from leacl.train.episode_env import START_TRIES
 
 TASKS = sorted(BENCHMARK_SCENES)
-SUBTASK_COUNTS = {"drawer": 2, "bowl": 5, "ketchup": 5, "moka": 4, "mug": 5}
-"""The paper's human experts used 2, 5, 6, 4 and 5 (ketchup: the release step is not needed,
+SUBTASK_COUNTS = {"drawer": 2, "bowl": 6, "ketchup": 5, "moka": 4, "mug": 5}
+"""The paper's human experts used 2, 5, 6, 4 and 5 (bowl: the descent over the plate is a
+subtask of its own, docs/plans.md "Easy rungs"; ketchup: the release step is not needed,
 LIBERO's In holds with the bottle still in hand)."""
 
 

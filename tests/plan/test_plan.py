@@ -185,13 +185,13 @@ def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
                                       for sub in unset["subtasks"]]}
     holds = {s.name: s.spec.hold for s in with_carrying_settings(no_holds, "<test>").subtasks}
     assert holds == {"reach_bowl": 1, "grasp_bowl": 1, "lift_bowl": LASTING_HOLD,
-                     "carry_bowl": 1, "place_bowl": 1}
+                     "carry_bowl": 1, "lower_bowl": 1, "place_bowl": 1}
     # Without a lift, the grasp itself must last.
     no_lift = {**no_holds, "subtasks": [sub for sub in no_holds["subtasks"]
                                         if sub["name"] != "lift_bowl"]}
     holds = {s.name: s.spec.hold for s in with_carrying_settings(no_lift, "<test>").subtasks}
     assert holds == {"reach_bowl": 1, "grasp_bowl": LASTING_HOLD, "carry_bowl": 1,
-                     "place_bowl": 1}
+                     "lower_bowl": 1, "place_bowl": 1}
     lift_set = [dict(sub, hold=3) if sub["name"] == "lift_bowl" else sub
                 for sub in no_holds["subtasks"]]
     kept = with_carrying_settings({**no_holds, "subtasks": lift_set}, "<test>")

@@ -1,12 +1,12 @@
 # Team-written plan for LEACL benchmark task 2: "put the white bowl on the plate" (the bowl
-# starts on top of the microwave, the plate on the table). Five subtasks, as the paper's human
-# experts used: reach the bowl, grasp it, lift it off the microwave, carry it over the plate,
-# put it down on the plate. Each later subtask starts where the previous one succeeded
-# (start: previous) and names, as init literals, the held-object start it needs; at the easy
-# end of a ladder that start is built close to the goal (bowl in hand just above the plate),
-# and as the ladder climbs the init tolerance widens until the previous subtask's end states
-# already satisfy it, so nothing is constructed and the subtask starts where the chain leaves
-# it. docs/plans.md, "Held-object starts".
+# starts on top of the microwave, the plate on the table). Six subtasks (the paper's human
+# experts used five): reach the bowl, grasp it, lift it off the microwave, carry it over the
+# plate at that height, lower it towards the plate, put it down on the plate. Each later
+# subtask starts where the previous one succeeded (start: previous) and names, as init
+# literals, the held-object start it needs; at the easy end of a ladder that start is built
+# close to the goal (bowl in hand just above the plate) or the goal's tolerance is one the
+# previous subtask's end states nearly meet, and as the ladder climbs the subtask comes to
+# start where the chain leaves it. docs/plans.md, "Held-object starts" and "Easy rungs".
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
@@ -107,6 +107,26 @@ subtasks:
   - {d: 0.12, z: 0.45}
   - {d: 0.06, z: 0.4}
   - {d: 0.03, z: 0.4}
+- name: lower_bowl
+  text: lower the bowl towards the plate
+  goal: (Proximity white_bowl_1 plate_1 ?z)
+  init:
+  - (Lift white_bowl_1 plate_1 0.15)  # held high: carry_bowl's end states already are
+  start: previous
+  horizon: 60
+  params:
+  - name: z
+    low: 0.1
+    high: 0.35
+    easy: high
+    sets: goal
+    doc: the bowl ends within this distance of the plate (m); carry_bowl ends about 0.3 m
+      above it
+  ladder:
+  - {z: 0.3}
+  - {z: 0.25}
+  - {z: 0.2}
+  - {z: 0.15}
 - name: place_bowl
   text: put the bowl down on the plate
   goal: (On white_bowl_1 plate_1)
@@ -117,14 +137,13 @@ subtasks:
   params:
   - name: r
     low: 0.05
-    high: 0.45
+    high: 0.3
     easy: low
     sets: init
-    doc: start with the bowl in hand within this distance of the plate (m; carry_bowl ends
-      within 0.4, at about the height it was lifted to)
+    doc: start with the bowl in hand within this distance of the plate (m; lower_bowl ends
+      within 0.15)
   ladder:
   - {r: 0.05}
-  - {r: 0.1}
-  - {r: 0.2}
-  - {r: 0.3}
-  - {r: 0.4}
+  - {r: 0.08}
+  - {r: 0.11}
+  - {r: 0.15}
