@@ -1,0 +1,61 @@
+"""Chained episodes of a run's policy with greedy and with sampled actions, on the same starts.
+
+`leacl evaluate` runs the policy's mean action (greedy); training ran actions sampled from its
+Gaussian. This runs both on the evaluation's starts (LIBERO's initial states of the target,
+then seeded arm noise; episode i of either mode starts the same) and reports, per mode, the
+chained success and how often each subtask was reached: whether the greedy policy gets stuck
+where the sampled one tries again.
+
+    python3 benchmarks/chain_actions.py benchmarks/results/bowl_proof_run8_run --episodes 50
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+from result_line import report  # benchmarks/result_line.py
+
+from leacl.train.chain import ChainedEvaluator, greedy_policy
+from leacl.train.checkpoint import load_run
+from leacl.train.evaluate import find_model
+from leacl.train.ppo import fast_distributions, load_ppo
+from leacl.train.stages import GoalEncoder, stages_for
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--seed", type=int, default=0, help="starts and sampled actions")
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    args = parser.parse_args()
+    config, plan = load_run(args.run)
+    stages = stages_for(plan, config.method)
+    model = load_ppo(find_model(args.run), None, "cpu")
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
+    model.set_random_seed(args.seed)
+
+    def sampled(obs: np.ndarray) -> np.ndarray:
+        return model.predict(obs, deterministic=False)[0]
+
+    parts = []
+    try:
+        with fast_distributions():
+            for mode, policy in (("greedy", greedy_policy(model)), ("sampled", sampled)):
+                reached = np.zeros(len(stages), dtype=np.int64)
+                successes = 0
+                for episode in evaluator.episodes(policy, args.episodes, args.seed):
+                    reached[: episode.reached] += 1
+                    successes += episode.success
+                chain = ", ".join(f"{s.name} {n}" for s, n in zip(stages, reached, strict=True))
+                parts.append(f"{mode}: {successes}/{args.episodes} (reached: {chain})")
+    finally:
+        evaluator.close()
+    report(f"- {args.run}, {args.episodes} chained episodes, seed {args.seed}: "
+           + "; ".join(parts), args.out, "benchmarks/chain_actions.py")
+
+
+if __name__ == "__main__":
+    main()
