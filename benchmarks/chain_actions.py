@@ -12,6 +12,7 @@ where the sampled one tries again.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="starts and sampled actions")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
+    if not (args.run / "config.yaml").is_file():
+        sys.exit(f"error: {args.run} is not a run directory (no config.yaml)")
     config, plan = load_run(args.run)
     stages = stages_for(plan, config.method)
     model = load_ppo(find_model(args.run), None, "cpu")

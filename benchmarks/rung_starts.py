@@ -61,7 +61,7 @@ def main() -> None:
         source = (f"{args.source}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env "
                   f"steps), {args.stage} from {starts.description}")
     else:
-        env, stage, encode, pool = _built_bases(args, rng)
+        env, stage, encode, pool = _built_bases(args)
         source = f"{args.source}, {args.stage} from states built for {' '.join(args.base)}"
     parts = []
     for k, rung in enumerate(stage.subtask.spec.ladder or [{}]):
@@ -88,7 +88,7 @@ def main() -> None:
     report(line, args.out, "benchmarks/rung_starts.py")
 
 
-def _built_bases(args: argparse.Namespace, rng: np.random.Generator
+def _built_bases(args: argparse.Namespace
                  ) -> tuple[Any, Stage, Callable[[dict[str, float]], np.ndarray], list]:
     """An env for the plan, the stage, its goal encoder and ``args.episodes`` base states
     built for the ``args.base`` literals; exits with a message on bad input."""
@@ -113,9 +113,12 @@ def _built_bases(args: argparse.Namespace, rng: np.random.Generator
     assert env.init_states is not None
     pool = []
     for i in range(args.episodes):
-        env.reset(seed=args.seed + i, options={
-            "sim_state": env.init_states[i % len(env.init_states)],
-            "instance": Instance(goal=base[0], init=base)})
+        try:
+            env.reset(seed=args.seed + i, options={
+                "sim_state": env.init_states[i % len(env.init_states)],
+                "instance": Instance(goal=base[0], init=base)})
+        except ConstructionError as exc:
+            sys.exit(f"error: --base cannot be built on initial state {i}: {exc}")
         pool.append(env.get_start_state())
     print(f"built {len(pool)} base states for {', '.join(map(format_formula, base))}",
           file=sys.stderr)

@@ -56,12 +56,15 @@ def _built_start(env, instance, seed: int) -> bool:
     """Reset to ``instance`` from initial state ``seed``, or the next ones as the trainer
     would; whether its goal holds at the start."""
     states = env.init_states
-    for attempt in range(START_TRIES):
+
+    def reset(attempt: int) -> bool:
+        state = states[(seed + attempt) % len(states)]
+        return env.reset(seed=seed, options={"sim_state": state,
+                                             "instance": instance})[1]["is_success"]
+
+    for attempt in range(START_TRIES - 1):
         try:
-            state = states[(seed + attempt) % len(states)]
-            return env.reset(seed=seed, options={"sim_state": state,
-                                                 "instance": instance})[1]["is_success"]
+            return reset(attempt)
         except ConstructionError:
-            if attempt == START_TRIES - 1:
-                raise
-    raise AssertionError("unreachable")
+            continue
+    return reset(START_TRIES - 1)  # the last try: its error fails the test
