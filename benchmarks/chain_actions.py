@@ -17,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
+from stable_baselines3.common.utils import set_random_seed
 
 from leacl.train.chain import ChainedEvaluator, greedy_policy
 from leacl.train.checkpoint import load_run
-from leacl.train.evaluate import find_model
-from leacl.train.ppo import fast_distributions, load_ppo
+from leacl.train.evaluate import load_run_policy
+from leacl.train.ppo import fast_distributions
 from leacl.train.stages import GoalEncoder, stages_for
 
 
@@ -36,17 +37,17 @@ def main() -> None:
         sys.exit(f"error: {args.run} is not a run directory (no config.yaml)")
     config, plan = load_run(args.run)
     stages = stages_for(plan, config.method)
-    model = load_ppo(find_model(args.run), None, "cpu")
+    run_policy = load_run_policy(args.run)
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
-    model.set_random_seed(args.seed)
+    set_random_seed(args.seed)
 
     def sampled(obs: np.ndarray) -> np.ndarray:
-        return model.predict(obs, deterministic=False)[0]
+        return run_policy.predict(obs, deterministic=False)[0]
 
     parts = []
     try:
         with fast_distributions():
-            for mode, policy in (("greedy", greedy_policy(model)), ("sampled", sampled)):
+            for mode, policy in (("greedy", greedy_policy(run_policy)), ("sampled", sampled)):
                 reached = np.zeros(len(stages), dtype=np.int64)
                 successes = 0
                 for episode in evaluator.episodes(policy, args.episodes, args.seed):

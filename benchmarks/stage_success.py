@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 
 from result_line import report  # benchmarks/result_line.py
-from stable_baselines3 import PPO
 
 from leacl.plan import load_plan
 from leacl.train.callbacks import stage_success
@@ -26,6 +25,7 @@ from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
+from leacl.train.evaluate import load_run_policy
 from leacl.train.stages import stages_for
 
 
@@ -54,14 +54,14 @@ def main() -> None:
     if args.starts != "all":
         buffers = {key: (starts[:args.part] if args.starts == "oldest" else starts[-args.part:])
                    for key, starts in buffers.items()}
-    model = PPO.load(ckpt / "model.zip", device="cpu")
+    policy = load_run_policy(args.run, ckpt)  # frozen subtask policies included
     env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim)
     pool = EpisodePool(2)
     try:
         rates = []
         for k in range(len(stages)):  # each from the checkpoint's buffers, not the checks' ends
             curriculum.load_state_dict(state, buffers)
-            rates.append(stage_success(model, pool, env_args, curriculum, k, args.episodes,
+            rates.append(stage_success(policy, pool, env_args, curriculum, k, args.episodes,
                                        args.seed))
     finally:
         pool.close()

@@ -180,8 +180,9 @@ def _copy_run(src: Path, dst: Path) -> None:
     (dst / "final").mkdir(parents=True)
     for name in ("config.yaml", "plan.yaml", "history.json"):
         shutil.copy2(src / name, dst / name)
-    for name in ("model.zip", "summary.json"):
-        shutil.copy2(src / "final" / name, dst / "final" / name)
+    for path in [src / "final" / "model.zip", src / "final" / "summary.json",
+                 *sorted((src / "final").glob("subtask_*.pt"))]:  # frozen subtask policies
+        shutil.copy2(path, dst / "final" / path.name)
 
 
 if __name__ == "__main__":

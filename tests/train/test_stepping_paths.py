@@ -136,7 +136,7 @@ def test_pooled_stage_check_equals_running_it_in_process(easy_plan):
         env.close()
     pooled, pool = curriculum(), EpisodePool(2)
     try:
-        rate = stage_success(model, pool, args, pooled, 0, 6, 50)
+        rate = stage_success(model.policy, pool, args, pooled, 0, 6, 50)
     finally:
         pool.close()
     assert rate == wins / 6 and wins > 0

@@ -1,7 +1,8 @@
 """The trainer's SB3 callbacks, one job each, combined with ``CallbackList``:
 
-- :class:`CurriculumCallback`: stage switching (held-out checks, budgets), the curriculum's
-  scalars in TensorBoard and ``history.json``, wall time per phase; says when training is done.
+- :class:`CurriculumCallback`: stage switching (held-out checks, budgets, frozen copies of
+  the policy with ``freeze_subtasks``), the curriculum's scalars in TensorBoard and
+  ``history.json``, wall time per phase; says when training is done.
 - :class:`CheckpointCallback`: an atomic checkpoint every ``checkpoint_every`` env steps and
   when the curriculum is finished.
 - :class:`ProgressCallback`: the rich progress bar (steps, stage, ETA).
@@ -30,17 +31,17 @@ from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.stages import Stage
+from leacl.train.subtask_policies import SubtaskPolicies, frozen_copy
 from leacl.train.vec import CurriculumVecEnv
 
 
-def stage_success(model: BaseAlgorithm, pool: EpisodePool,
-                  env_args: EnvArgs,
+def stage_success(policy: Any, pool: EpisodePool, env_args: EnvArgs,
                   curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
-    """Held-out success of stage `k` at its target parameters (deterministic policy, episode
-    i reset with seed + i, in parallel); the successful end states join stage k's start-state
-    buffer in episode order."""
+    """Held-out success of stage `k` at its target parameters (``policy``'s deterministic
+    actions, episode i reset with seed + i, in parallel); the successful end states join stage
+    k's start-state buffer in episode order."""
     items = [(curriculum.episode_for(k, None), seed + i) for i in range(episodes)]
-    results = pool.stage_episodes(model.policy, env_args, items)
+    results = pool.stage_episodes(policy, env_args, items)
     for success, end_state in results:
         if success and end_state is not None:
             curriculum.add_start_state(k, end_state)
@@ -49,13 +50,16 @@ def stage_success(model: BaseAlgorithm, pool: EpisodePool,
 
 class CurriculumCallback(BaseCallback):
     """Stage switching, curriculum scalars and time per phase; ``done`` once the last stage
-    ends (training then stops at the next step)."""
+    ends (training then stops at the next step). ``frozen`` (subtask index -> policy) gains a
+    frozen copy of the policy whenever a stage ends with ``freeze_subtasks``."""
 
     def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
                  env_args: EnvArgs,
                  chain_args: tuple[Plan, list[Stage], Any],
-                 pool: EpisodePool, stage_start: int, history: list[dict[str, Any]]):
+                 pool: EpisodePool, stage_start: int, history: list[dict[str, Any]],
+                 frozen: dict[int, Any] | None = None):
         super().__init__()
+        self.frozen: dict[int, Any] = {} if frozen is None else frozen
         self.config = config
         self.curriculum = curriculum
         self.cvenv = cvenv
@@ -114,11 +118,11 @@ class CurriculumCallback(BaseCallback):
         budget = (cfg.steps - self.stage_start) / stages_left
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
-            rate = stage_success(self.model, self._pool, self._env_args, cur, k,
+            rate = stage_success(self.model.policy, self._pool, self._env_args, cur, k,
                                  cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
             if rate >= cfg.success_threshold and cfg.confirm_episodes:
-                more = stage_success(self.model, self._pool, self._env_args, cur, k,
+                more = stage_success(self.model.policy, self._pool, self._env_args, cur, k,
                                      cfg.confirm_episodes,
                                      cfg.seed + 50_000 + self.num_timesteps)
                 rate = ((rate * cfg.eval_episodes + more * cfg.confirm_episodes)
@@ -138,7 +142,7 @@ class CurriculumCallback(BaseCallback):
         if stages_left > 1 or len(self.curriculum.stages) == 1:
             return True
         episodes = self._pool.chained_episodes(
-            self.model.policy, self._chain_args, self.config.chain_episodes,
+            self.acting_policy(), self._chain_args, self.config.chain_episodes,
             self.config.seed + 20_000 + self.num_timesteps, exact_starts=False,
             recover_after=self.config.chain_recover_after)
         rate = sum(e.success for e in episodes) / self.config.chain_episodes
@@ -146,7 +150,15 @@ class CurriculumCallback(BaseCallback):
         self.history[-1]["eval/chained_success"] = rate
         return rate >= self.config.success_threshold
 
+    def acting_policy(self) -> SubtaskPolicies:
+        """What acts for each subtask in chained episodes: its frozen copy, else the live
+        policy."""
+        encoder = self.curriculum.encoder
+        return SubtaskPolicies(self.model.policy, self.frozen, len(encoder.stages), encoder.dim)
+
     def _advance(self, reason: str, rate: float | None) -> None:
+        if self.config.freeze_subtasks:
+            self.frozen[self.curriculum.stage] = frozen_copy(self.model.policy)
         self.curriculum.advance(reason, rate)
         self.stage_start = self.num_timesteps
         self._last_eval = -self.config.eval_every
@@ -189,7 +201,8 @@ class CheckpointCallback(BaseCallback):
         model = model or self.model
         cur = self._cur.curriculum
         save_checkpoint(self.run_dir, model.num_timesteps, model, cur.state_dict(),
-                        cur.buffers_arrays(), self._cur.progress_dict(model.num_timesteps))
+                        cur.buffers_arrays(), self._cur.progress_dict(model.num_timesteps),
+                        self._cur.frozen)
         atomic_write_text(self.run_dir / "history.json", json.dumps(self._cur.history))
         self._last = model.num_timesteps
 

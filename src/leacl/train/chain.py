@@ -26,7 +26,8 @@ ARM_NOISE = 0.02
 
 
 def greedy_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
-    """The deterministic action of an SB3 model, as a function of the observation."""
+    """The deterministic action of an SB3 model or policy (anything with SB3's ``predict``), as
+    a function of the observation."""
 
     def policy(observation: np.ndarray) -> np.ndarray:
         return model.predict(observation, deterministic=True)[0]

@@ -2,7 +2,8 @@
 
 A checkpoint is a folder `checkpoints/step_<N>/` holding the SB3 model (`model.zip`), the
 curriculum state (`curriculum.json`: stage, teacher state_dicts with RNG state, records), the
-start-state buffers (`buffers.npz`) and progress (`progress.json`). It is written under a
+start-state buffers (`buffers.npz`), progress (`progress.json`) and, with ``freeze_subtasks``,
+the frozen subtask policies (`subtask_<k>.pt`). It is written under a
 temporary name and renamed when complete; `checkpoints/latest` (a one-line file, replaced
 atomically) names the newest. A run killed at any instant therefore resumes from the last
 complete checkpoint and loses at most one interval.
@@ -15,6 +16,7 @@ import json
 import os
 import shutil
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,12 +25,16 @@ import numpy as np
 from leacl.fileio import atomic_write_bytes, atomic_write_text
 from leacl.plan import Plan, load_plan
 from leacl.train.config import TrainConfig
+from leacl.train.subtask_policies import save_frozen
 
 KEEP = 2
 
 
 def save_checkpoint(run_dir: Path, step: int, model: Any, curriculum_state: dict[str, Any],
-                    buffers: dict[str, np.ndarray], progress: dict[str, Any]) -> Path:
+                    buffers: dict[str, np.ndarray], progress: dict[str, Any],
+                    frozen: Mapping[int, Any] | None = None) -> Path:
+    """Write checkpoint ``step`` (``frozen``: subtask policies kept beside the model,
+    `subtask_policies.py`) and keep it and the newest other."""
     root = run_dir / "checkpoints"
     final = root / f"step_{step:010d}"
     tmp = root / f".tmp_step_{step:010d}_{os.getpid()}"
@@ -40,6 +46,7 @@ def save_checkpoint(run_dir: Path, step: int, model: Any, curriculum_state: dict
     np.savez(packed, **buffers)  # type: ignore[arg-type]  # the stub types **kwds as a flag
     atomic_write_bytes(tmp / "buffers.npz", packed.getvalue())
     atomic_write_text(tmp / "progress.json", json.dumps(progress, indent=2))
+    save_frozen(tmp, frozen or {})
     if final.exists():
         shutil.rmtree(final)
     os.replace(tmp, final)

@@ -75,6 +75,10 @@ class TrainConfig:
     """w: a replayed success of subtask k (once k+1 trains) earns w times the critic's value of
     its end state as a start of subtask k+1, clipped to [0, 1] (0: success reward only;
     docs/training.md, "Hand-off value")."""
+    freeze_subtasks: bool = False
+    """Keep a copy of the policy as it is when a subtask's stage ends and act with it for that
+    subtask in chained episodes; the subtask is not replayed after (``replay_fraction`` and
+    ``handoff_weight`` then do nothing; docs/training.md, "Frozen subtasks")."""
     start_buffer: int = 2_000
     """End states kept per subtask to start the next subtask from."""
     start_half_life: float = 0.0
@@ -112,6 +116,9 @@ class TrainConfig:
                              f"{self.start_half_life}")
         if not math.isfinite(self.log_std_init):
             raise ValueError(f"log_std_init must be a finite number, got {self.log_std_init}")
+        if not isinstance(self.freeze_subtasks, bool):
+            raise ValueError(f"freeze_subtasks must be true or false, got "
+                             f"{self.freeze_subtasks!r}")
         if not self.handoff_weight >= 0.0:
             raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:
@@ -151,6 +158,10 @@ def _checked(name: str, value: Any) -> Any:
     if name not in by_name:
         raise ValueError(f"unknown setting {name!r}; settings: {', '.join(by_name)}")
     kind = str(by_name[name].type)
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"setting {name} takes true or false, got {value!r}")
+        return value
     accepted = _TYPES.get(kind, (object,))
     if isinstance(value, bool) or not isinstance(value, accepted):
         raise ValueError(f"setting {name} takes {kind}, got {value!r}")

@@ -26,6 +26,7 @@ from leacl.train.checkpoint import latest_checkpoint, load_run
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, load_ppo
 from leacl.train.stages import GoalEncoder, stages_for
+from leacl.train.subtask_policies import SubtaskPolicies, load_frozen
 
 
 @dataclass
@@ -67,6 +68,17 @@ def find_model(run_dir: Path) -> Path:
     return ckpt / "model.zip"
 
 
+def load_run_policy(run_dir: Path, folder: Path | None = None) -> SubtaskPolicies:
+    """What acts for each subtask of the run in ``run_dir``: the model in ``folder`` (default:
+    ``final/``, else the newest checkpoint) with the frozen subtask policies saved beside it."""
+    model_path = find_model(run_dir) if folder is None else folder / "model.zip"
+    config, plan = load_run(run_dir)
+    encoder = GoalEncoder(stages_for(plan, config.method))
+    live = load_ppo(model_path, None, "cpu").policy
+    return SubtaskPolicies(live, load_frozen(model_path.parent, live), len(encoder.stages),
+                           encoder.dim)
+
+
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
                  write: bool = True, out: str | Path | None = None, force: bool = False,
                  workers: int | None = None, recover_after: int | None = None) -> EvalResult:
@@ -98,11 +110,11 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
                                   "elsewhere, or --force to replace it")
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
-    model = load_ppo(find_model(run_dir), None, "cpu")
+    policy = load_run_policy(run_dir)
     recover = config.chain_recover_after if recover_after is None else recover_after
     successes, steps_total, recoveries = 0, 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
-    for e, episode in enumerate(_episodes(model, plan, stages, episodes, seed, video, workers,
+    for e, episode in enumerate(_episodes(policy, plan, stages, episodes, seed, video, workers,
                                           recover)):
         reached[: episode.reached] += 1
         successes += episode.success
@@ -119,20 +131,20 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     return result
 
 
-def _episodes(model: Any, plan: Any, stages: list[Any], n: int, seed: int, video: int,
+def _episodes(policy: SubtaskPolicies, plan: Any, stages: list[Any], n: int, seed: int, video: int,
               workers: int | None, recover_after: int) -> list[ChainedEpisode]:
     """The run's chained episodes: in this process when recording video, else in a pool."""
     with fast_distributions():
         if video:
             evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), render=True)
             try:
-                return list(evaluator.episodes(greedy_policy(model), n, seed, record=video,
+                return list(evaluator.episodes(greedy_policy(policy), n, seed, record=video,
                                                recover_after=recover_after))
             finally:
                 evaluator.close()
         pool = EpisodePool(workers or cpu_cores())
         try:
-            return pool.chained_episodes(model.policy, (plan, stages, GoalEncoder(stages)), n,
+            return pool.chained_episodes(policy, (plan, stages, GoalEncoder(stages)), n,
                                          seed, recover_after=recover_after)
         finally:
             pool.close()

@@ -36,6 +36,7 @@ from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, load_ppo, new_ppo
 from leacl.train.stages import Stage, stages_for
+from leacl.train.subtask_policies import load_frozen, save_frozen
 from leacl.train.vec import CurriculumVecEnv
 
 
@@ -85,8 +86,9 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     check_env_count(config.envs, per_worker, config.eval_workers or cpu_cores())
     plan = load_plan(run_dir / "plan.yaml" if resume else resolve_plan(config.plan))
     stages = stages_for(plan, config.method)
+    replay = 0.0 if config.freeze_subtasks else config.replay_fraction  # frozen: no forgetting
     curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
-                            seed=config.seed, replay_fraction=config.replay_fraction,
+                            seed=config.seed, replay_fraction=replay,
                             start_buffer=config.start_buffer,
                             start_half_life=config.start_half_life,
                             shaping=config.shaping_weight if config.method == "league" else 0.0)
@@ -115,6 +117,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     else:
         model = new_ppo(config, cvenv, run_dir / "tensorboard")
     cvenv.value_fn = partial(start_values, model.policy)
+    frozen = _frozen_policies(ckpt, model, curriculum.stage, config) if ckpt is not None else {}
     start = time.perf_counter()
     columns = (TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),
@@ -123,7 +126,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     pool = EpisodePool(config.eval_workers or cpu_cores())
     stages_cb = CurriculumCallback(config, curriculum, cvenv, env_args,
                                    (plan, stages, curriculum.encoder), pool, stage_start,
-                                   history)
+                                   history, frozen)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)
     callbacks = CallbackList([stages_cb, checkpoints,
                               ProgressCallback(progress, config.steps, stages_cb)])
@@ -136,7 +139,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     finally:
         cvenv.close()
         pool.close()
-    _finish(run_dir, model, curriculum, checkpoints, stages)
+    _finish(run_dir, model, curriculum, checkpoints, stages, frozen)
     return RunResult(run_dir, model.num_timesteps, time.perf_counter() - start,
                      [r.as_dict() for r in curriculum.records])
 
@@ -197,9 +200,22 @@ def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[Trai
     return config, ckpt
 
 
+def _frozen_policies(ckpt: Path, model: PPO, stage: int, config: TrainConfig
+                     ) -> dict[int, Any]:
+    """The frozen subtask policies of checkpoint ``ckpt``: one for every stage before
+    ``stage`` when the run freezes subtasks."""
+    frozen = load_frozen(ckpt, model.policy)
+    missing = [k for k in range(stage) if k not in frozen] if config.freeze_subtasks else []
+    if missing:
+        raise FileNotFoundError(f"{ckpt} lacks the frozen policies of subtasks {missing} "
+                                f"(subtask_<k>.pt) that its run's freeze_subtasks needs")
+    return frozen
+
+
 def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: CheckpointCallback,
-            stages: list[Stage]) -> None:
-    """Final checkpoint, final model and the stage records (budget-exhausted stages marked)."""
+            stages: list[Stage], frozen: dict[int, Any]) -> None:
+    """Final checkpoint, final model, frozen subtask policies and the stage records
+    (budget-exhausted stages marked)."""
     for k in range(curriculum.stage, len(stages)):
         rec = curriculum.records[k]
         if not rec.done:
@@ -209,6 +225,7 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: Chec
     final.mkdir(parents=True, exist_ok=True)
     model.save(final / ".model.tmp.zip")
     os.replace(final / ".model.tmp.zip", final / "model.zip")
+    save_frozen(final, frozen)
     summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
                "encoder_dim": curriculum.encoder.dim}
     atomic_write_text(run_dir / "final" / "summary.json", json.dumps(summary, indent=2))
