@@ -26,10 +26,10 @@ from scripted_starts import (  # benchmarks/scripted_starts.py
     joints_at_limit,
     scripted_starts,
 )
-from stable_baselines3 import PPO
 
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
+from leacl.train.evaluate import load_run_policy
 
 
 def main() -> None:
@@ -54,7 +54,7 @@ def main() -> None:
     any_limit, offsets = 0, []
     reached: list[int] = []
     vertical: list[float] = []
-    policy = PPO.load(starts.checkpoint / "model.zip", device="cpu") if args.policy else None
+    policy = load_run_policy(args.run, starts.checkpoint) if args.policy else None
     for i in range(args.episodes):
         obs = starts.reset(i, rng)
         at = joints_at_limit(model, data)

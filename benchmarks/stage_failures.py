@@ -22,11 +22,11 @@ from collections import Counter
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
-from stable_baselines3 import PPO
 
 from leacl.sim.predicates import compile_formula, grasped_test
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
+from leacl.train.evaluate import load_run_policy
 
 
 def main() -> None:
@@ -37,7 +37,7 @@ def main() -> None:
                         help="keep the arm still, fingers closed, instead of running the policy")
     args = parser.parse_args()
     starts = scripted_starts(args)
-    model = PPO.load(starts.checkpoint / "model.zip", device="cpu")
+    model = load_run_policy(args.run, starts.checkpoint)  # frozen subtask policies included
     scene_env = starts.scene_env
     still = np.zeros(scene_env.action_space.shape, dtype=np.float32)
     still[-1] = 1.0  # the gripper action closes at +1

@@ -32,7 +32,7 @@ def _callback(monkeypatch, rates: list[float], **config):
                      start_buffer=4)
     asked: list[int] = []
 
-    def scripted(model, pool, env_args, curriculum, k, episodes, seed):
+    def scripted(policy, pool, env_args, curriculum, k, episodes, seed):
         asked.append(episodes)
         return rates.pop(0)
 
@@ -40,7 +40,7 @@ def _callback(monkeypatch, rates: list[float], **config):
     cb = callbacks.CurriculumCallback(cfg, cur, SimpleNamespace(requeue=lambda: None),
                                       ("", 0, 0), (None, stages, None), None, 0, [])
     logger = _Logger()
-    cb.model = SimpleNamespace(logger=logger)
+    cb.model = SimpleNamespace(logger=logger, policy=None)
     return cb, cur, asked, logger
 
 

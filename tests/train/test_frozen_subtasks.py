@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 import shutil
 
 import numpy as np
@@ -58,12 +59,27 @@ def test_each_observation_is_acted_on_by_its_subtasks_policy():
 
 def test_frozen_policies_are_saved_and_loaded_with_their_own_weights(tmp_path):
     live, other = tiny_policy(0), tiny_policy(1)
-    save_frozen(tmp_path, {1: other})
-    loaded = load_frozen(tmp_path, live)
-    assert set(loaded) == {1} and [p.name for p in tmp_path.iterdir()] == ["subtask_1.pt"]
+    (tmp_path / "subtask_0.pt").write_bytes(b"stale")  # not among the frozen: removed
+    save_frozen(tmp_path, {1: frozen_copy(other)})
+    assert [p.name for p in tmp_path.iterdir()] == ["subtask_1.pt"]
+    loaded = load_frozen(tmp_path, live, {"frozen": [1]})
+    assert set(loaded) == {1} and loaded[1].optimizer is None
     obs = observation(1, np.random.default_rng(3))
     np.testing.assert_allclose(greedy(loaded[1], obs), greedy(other, obs))
     assert not np.allclose(greedy(loaded[1], obs), greedy(live, obs))
+    assert load_frozen(tmp_path, live, {}) == {}  # a record without frozen subtasks
+    with pytest.raises(FileNotFoundError, match=r"subtasks \[0\]"):
+        load_frozen(tmp_path, live, {"frozen": [0, 1]})
+
+
+def test_the_acting_policy_survives_pickling_for_the_episode_workers():
+    live = tiny_policy(0)
+    frozen = frozen_copy(tiny_policy(1))
+    acting = pickle.loads(pickle.dumps(SubtaskPolicies(live, {1: frozen}, N_STAGES, GOAL_DIM)))
+    rng = np.random.default_rng(5)
+    for stage, expected in ((0, live), (1, frozen)):
+        obs = observation(stage, rng)
+        np.testing.assert_allclose(greedy(acting, obs), greedy(expected, obs), rtol=1e-6)
 
 
 def test_the_setting_takes_true_or_false_only():
@@ -98,18 +114,23 @@ def test_a_finished_subtask_is_frozen_not_replayed_and_kept_across_resume(easy_p
     frozen_before, live_before = _weights(policy.frozen[0]), _weights(policy.live)
     assert any(not np.array_equal(a, b) for a, b in zip(frozen_before, live_before,
                                                        strict=True))
-    assert evaluate_run(run, 2, seed=1).episodes == 2
+    assert evaluate_run(run, 2, seed=1).frozen_subtasks == ["near_handle"]
 
     damaged = tmp_path / "damaged"
     shutil.copytree(run, damaged)
     for path in damaged.glob("checkpoints/step_*/subtask_0.pt"):
         path.unlink()
-    with pytest.raises(FileNotFoundError, match=r"frozen policies of subtasks \[0\]"):
+    with pytest.raises(FileNotFoundError, match=r"subtask_0\.pt \(a frozen subtask policy\) is "
+                                                r"missing"):
         resume(damaged, steps=896, show_progress=False)
+    (damaged / "final" / "subtask_0.pt").unlink()
+    with pytest.raises(FileNotFoundError, match=r"frozen policies of subtasks \[0\]"):
+        load_run_policy(damaged)
 
     resume(run, steps=896, show_progress=False)
+    for after in (load_run_policy(run), load_run_policy(run, latest_checkpoint(run))):
+        for a, b in zip(_weights(after.frozen[0]), frozen_before, strict=True):
+            np.testing.assert_array_equal(a, b)
     after = load_run_policy(run)
-    for a, b in zip(_weights(after.frozen[0]), frozen_before, strict=True):
-        np.testing.assert_array_equal(a, b)
     assert any(not np.array_equal(a, b) for a, b in zip(_weights(after.live), live_before,
                                                        strict=True))

@@ -31,11 +31,11 @@ from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.stages import Stage
-from leacl.train.subtask_policies import SubtaskPolicies, frozen_copy
+from leacl.train.subtask_policies import Predictor, SubtaskPolicies, frozen_copy
 from leacl.train.vec import CurriculumVecEnv
 
 
-def stage_success(policy: Any, pool: EpisodePool, env_args: EnvArgs,
+def stage_success(policy: Predictor, pool: EpisodePool, env_args: EnvArgs,
                   curriculum: Curriculum, k: int, episodes: int, seed: int) -> float:
     """Held-out success of stage `k` at its target parameters (``policy``'s deterministic
     actions, episode i reset with seed + i, in parallel); the successful end states join stage
@@ -173,7 +173,8 @@ class CurriculumCallback(BaseCallback):
         """What a checkpoint's ``progress.json`` holds, at ``steps`` env steps."""
         return {"steps": steps, "stage_start": self.stage_start,
                 "stage": self.curriculum.stage, "finished": self.curriculum.finished,
-                "records": [r.as_dict() for r in self.curriculum.records]}
+                "records": [r.as_dict() for r in self.curriculum.records],
+                "frozen": sorted(self.frozen)}
 
 
 class CheckpointCallback(BaseCallback):

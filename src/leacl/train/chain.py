@@ -20,12 +20,13 @@ import numpy as np
 from leacl.plan import Plan, instantiate
 from leacl.spec.model import And
 from leacl.train.stages import GoalEncoder, Stage
+from leacl.train.subtask_policies import Predictor
 
 ARM_NOISE = 0.02
 """Half-width (rad) of the uniform noise on the arm joints for starts beyond LIBERO's file."""
 
 
-def greedy_policy(model: Any) -> Callable[[np.ndarray], np.ndarray]:
+def greedy_policy(model: Predictor) -> Callable[[np.ndarray], np.ndarray]:
     """The deterministic action of an SB3 model or policy (anything with SB3's ``predict``), as
     a function of the observation."""
 
@@ -96,6 +97,7 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
         if ahead is not None:
             switches += [t] * (ahead - k)
             k, lost, streak = ahead, 0, 0
+            condition_on(k)
         while k < len(goals):
             if not goals[k](env.scene.data):
                 streak = 0

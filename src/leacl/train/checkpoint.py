@@ -25,7 +25,7 @@ import numpy as np
 from leacl.fileio import atomic_write_bytes, atomic_write_text
 from leacl.plan import Plan, load_plan
 from leacl.train.config import TrainConfig
-from leacl.train.subtask_policies import save_frozen
+from leacl.train.subtask_policies import missing_frozen, save_frozen
 
 KEEP = 2
 
@@ -76,11 +76,15 @@ def checkpoint_problem(path: Path) -> str | None:
             return f"{name} is missing"
     if not zipfile.is_zipfile(path / "model.zip"):
         return "model.zip is truncated or not a zip file"
+    loaded = {}
     for name in ("curriculum.json", "progress.json"):
         try:
-            json.loads((path / name).read_text(encoding="utf-8"))
+            loaded[name] = json.loads((path / name).read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             return f"{name} is unreadable ({exc})"
+    missing = missing_frozen(path, loaded["progress.json"])
+    if missing:
+        return f"subtask_{missing[0]}.pt (a frozen subtask policy) is missing"
     try:
         with np.load(path / "buffers.npz") as data:
             data.files  # noqa: B018  (reading the index validates the archive)

@@ -3,7 +3,8 @@
 The trainer's completion checks (a stage at its target, the chained task) and the final chained
 evaluation run many deterministic episodes while the training envs idle. Here each episode runs
 start to finish inside a worker process with a copy of the policy (a 2x128 MLP: pickling it
-costs ~3 ms and ~0.55 MB per batch, benchmarks/results/train_costs.md), so episodes need no
+costs ~3 ms and ~0.55 MB per batch, benchmarks/results/train_costs.md; each frozen subtask copy
+of `subtask_policies.py` adds ~0.2 MB), so episodes need no
 message per step and the workers share the cores. Workers are started once and keep the envs
 they built (keyed by what was built), so a check after the first costs only its episodes.
 

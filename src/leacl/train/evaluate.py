@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,9 @@ class EvalResult:
     run_dir: str
     recover_after: int = 0
     mean_recoveries: float = 0.0
+    frozen_subtasks: list[str] = field(default_factory=list)
+    """Subtasks that acted with their frozen copy (``freeze_subtasks``); the rest with the
+    final policy."""
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -70,13 +73,18 @@ def find_model(run_dir: Path) -> Path:
 
 def load_run_policy(run_dir: Path, folder: Path | None = None) -> SubtaskPolicies:
     """What acts for each subtask of the run in ``run_dir``: the model in ``folder`` (default:
-    ``final/``, else the newest checkpoint) with the frozen subtask policies saved beside it."""
+    ``final/``, else the newest checkpoint) with the frozen subtask policies its record
+    (``summary.json`` in ``final/``, else ``progress.json``) lists; FileNotFoundError when
+    one of those is missing."""
     model_path = find_model(run_dir) if folder is None else folder / "model.zip"
     config, plan = load_run(run_dir)
     encoder = GoalEncoder(stages_for(plan, config.method))
     live = load_ppo(model_path, None, "cpu").policy
-    return SubtaskPolicies(live, load_frozen(model_path.parent, live), len(encoder.stages),
-                           encoder.dim)
+    record_file = next((model_path.parent / name for name in ("summary.json", "progress.json")
+                        if (model_path.parent / name).is_file()), None)
+    record = json.loads(record_file.read_text()) if record_file is not None else {}
+    return SubtaskPolicies(live, load_frozen(model_path.parent, live, record),
+                           len(encoder.stages), encoder.dim)
 
 
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
@@ -125,7 +133,8 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     result = EvalResult(episodes, successes, successes / episodes,
                         wilson_interval(successes, episodes), [s.name for s in stages],
                         (reached / episodes).tolist(), steps_total / episodes, seed, str(run_dir),
-                        recover, recoveries / episodes)
+                        recover, recoveries / episodes,
+                        [stages[k].name for k in sorted(policy.frozen)])
     if write:
         atomic_write_text(target, json.dumps(result.as_dict(), indent=2))
     return result

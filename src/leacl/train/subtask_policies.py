@@ -8,7 +8,9 @@ policy for subtasks not yet frozen. Which subtask an observation is for is read 
 slot, the last ``GoalEncoder.dim`` entries: ``[one-hot subtask, parameters]``.
 
 Frozen weights are stored as ``subtask_<k>.pt`` (the policy's ``state_dict``) next to the
-live model: in every checkpoint folder and in ``final/``.
+live model, in every checkpoint folder and in ``final/``; the folder's record (a checkpoint's
+``progress.json``, ``final/summary.json``) lists them under ``"frozen"``, so a copy that went
+missing is noticed instead of the live policy silently acting for its subtask.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import io
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -26,6 +28,13 @@ import torch
 from leacl.fileio import atomic_write_bytes
 
 _FILE = re.compile(r"subtask_(\d+)\.pt")
+
+
+class Predictor(Protocol):
+    """Anything that acts like an SB3 policy's ``predict``: (actions, state) for observations."""
+
+    def predict(self, observation: np.ndarray, *, deterministic: bool = ...) -> tuple[Any, Any]:
+        ...
 
 
 class SubtaskPolicies:
@@ -47,10 +56,11 @@ class SubtaskPolicies:
         self.goal_dim = goal_dim
 
     def policy_for(self, k: int) -> Any:
+        """The policy that acts for subtask ``k``: its frozen copy, else the live policy."""
         return self.frozen.get(k, self.live)
 
     def stage_of(self, observations: np.ndarray) -> np.ndarray:
-        """The subtask index of each observation (rows of a 2-D array)."""
+        """The subtask index of an observation (0-D result) or of each row of a batch."""
         start = observations.shape[-1] - self.goal_dim
         return np.argmax(observations[..., start:start + self.n_stages], axis=-1)
 
@@ -76,29 +86,54 @@ class SubtaskPolicies:
 
 
 def frozen_copy(policy: Any) -> Any:
-    """A copy of ``policy`` that training of the original does not change, in eval mode."""
-    clone = copy.deepcopy(policy)
+    """A copy of ``policy`` that training of the original does not change, in eval mode,
+    without the optimizer (a third of the pickled size, and a frozen copy never steps)."""
+    clone = copy.deepcopy(policy, memo={id(policy.optimizer): None})
     clone.set_training_mode(False)
     return clone
 
 
 def save_frozen(folder: Path, frozen: Mapping[int, Any]) -> None:
-    """Write each frozen policy's weights to ``folder/subtask_<k>.pt`` (atomically)."""
+    """Make ``folder``'s ``subtask_<k>.pt`` files exactly ``frozen``'s weights: each written
+    atomically, any other ``subtask_*.pt`` there removed."""
     for k, policy in frozen.items():
         buffer = io.BytesIO()
         torch.save(policy.state_dict(), buffer)
         atomic_write_bytes(folder / f"subtask_{k}.pt", buffer.getvalue())
+    for k, path in _saved(folder).items():
+        if k not in frozen:
+            path.unlink()
 
 
-def load_frozen(folder: Path, like: Any) -> dict[int, Any]:
-    """The frozen policies saved in ``folder``, each a copy of ``like`` (the live policy, same
-    architecture) with its weights."""
+def missing_frozen(folder: Path, record: Mapping[str, Any]) -> list[int]:
+    """The subtasks whose frozen copy ``record`` (the folder's progress or summary) lists but
+    ``folder`` lacks."""
+    saved = _saved(folder)
+    return [int(k) for k in record.get("frozen", []) if int(k) not in saved]
+
+
+def load_frozen(folder: Path, like: Any, record: Mapping[str, Any]) -> dict[int, Any]:
+    """The frozen policies ``record`` lists, from ``folder``, each a copy of ``like`` (the live
+    policy, same architecture) with its weights; FileNotFoundError when one is missing."""
+    missing = missing_frozen(folder, record)
+    if missing:
+        raise FileNotFoundError(f"{folder} lacks the frozen policies of subtasks {missing} "
+                                "(subtask_<k>.pt) that its record lists")
     frozen: dict[int, Any] = {}
-    for path in sorted(folder.glob("subtask_*.pt")):
-        match = _FILE.fullmatch(path.name)
-        if match is None:
-            continue
+    saved = _saved(folder)
+    for k in record.get("frozen", []):
         policy = frozen_copy(like)
-        policy.load_state_dict(torch.load(path, map_location=policy.device, weights_only=True))
-        frozen[int(match.group(1))] = policy
+        policy.load_state_dict(torch.load(saved[int(k)], map_location=policy.device,
+                                          weights_only=True))
+        frozen[int(k)] = policy
     return frozen
+
+
+def _saved(folder: Path) -> dict[int, Path]:
+    """``subtask_<k>.pt`` files in ``folder``, by k."""
+    found = {}
+    for path in folder.glob("subtask_*.pt"):
+        match = _FILE.fullmatch(path.name)
+        if match is not None:
+            found[int(match.group(1))] = path
+    return found

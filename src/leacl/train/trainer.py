@@ -117,7 +117,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     else:
         model = new_ppo(config, cvenv, run_dir / "tensorboard")
     cvenv.value_fn = partial(start_values, model.policy)
-    frozen = _frozen_policies(ckpt, model, curriculum.stage, config) if ckpt is not None else {}
+    frozen = load_frozen(ckpt, model.policy, progress_state) if ckpt is not None else {}
     start = time.perf_counter()
     columns = (TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("{task.completed:,.0f}/{task.total:,.0f} steps"), TimeElapsedColumn(),
@@ -200,18 +200,6 @@ def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[Trai
     return config, ckpt
 
 
-def _frozen_policies(ckpt: Path, model: PPO, stage: int, config: TrainConfig
-                     ) -> dict[int, Any]:
-    """The frozen subtask policies of checkpoint ``ckpt``: one for every stage before
-    ``stage`` when the run freezes subtasks."""
-    frozen = load_frozen(ckpt, model.policy)
-    missing = [k for k in range(stage) if k not in frozen] if config.freeze_subtasks else []
-    if missing:
-        raise FileNotFoundError(f"{ckpt} lacks the frozen policies of subtasks {missing} "
-                                f"(subtask_<k>.pt) that its run's freeze_subtasks needs")
-    return frozen
-
-
 def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: CheckpointCallback,
             stages: list[Stage], frozen: dict[int, Any]) -> None:
     """Final checkpoint, final model, frozen subtask policies and the stage records
@@ -223,9 +211,9 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: Chec
     checkpoints.save(model)
     final = run_dir / "final"
     final.mkdir(parents=True, exist_ok=True)
-    model.save(final / ".model.tmp.zip")
-    os.replace(final / ".model.tmp.zip", final / "model.zip")
     save_frozen(final, frozen)
     summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
-               "encoder_dim": curriculum.encoder.dim}
-    atomic_write_text(run_dir / "final" / "summary.json", json.dumps(summary, indent=2))
+               "encoder_dim": curriculum.encoder.dim, "frozen": sorted(frozen)}
+    atomic_write_text(final / "summary.json", json.dumps(summary, indent=2))
+    model.save(final / ".model.tmp.zip")  # last: final/model.zip means final/ is complete
+    os.replace(final / ".model.tmp.zip", final / "model.zip")
