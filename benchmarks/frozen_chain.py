@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
 
-from leacl.train.checkpoint import checkpoint_problem, load_run
+from leacl.train.checkpoint import load_run
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.evaluate import load_run_policy
 from leacl.train.stages import GoalEncoder, stages_for
@@ -52,9 +52,9 @@ def main() -> None:
         k = names.index(key) if key in names else int(key) if key.isdigit() else -1
         if not 0 <= k < len(stages):
             sys.exit(f"error: --freeze {item!r}: no subtask {key!r}; subtasks: {', '.join(names)}")
-        problem = checkpoint_problem(Path(folder))
-        if problem is not None:
-            sys.exit(f"error: --freeze {item!r}: {folder} is no usable checkpoint ({problem})")
+        if not (Path(folder) / "model.zip").is_file():
+            sys.exit(f"error: --freeze {item!r}: {folder} holds no model.zip (give a "
+                     "checkpoint folder)")
         frozen[k] = load_run_policy(args.run, Path(folder)).policy_for(k)
         picks.append(f"{names[k]} from {Path(folder).name}")
     encoder = GoalEncoder(stages)
