@@ -12,18 +12,17 @@ where the sampled one tries again.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
+from run_dir import load_run_or_exit  # benchmarks/run_dir.py
 from stable_baselines3.common.utils import set_random_seed
 
 from leacl.train.chain import ChainedEvaluator, greedy_policy
-from leacl.train.checkpoint import load_run
 from leacl.train.evaluate import load_run_policy
 from leacl.train.ppo import fast_distributions
-from leacl.train.stages import GoalEncoder, stages_for
+from leacl.train.stages import GoalEncoder
 
 
 def main() -> None:
@@ -33,10 +32,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="starts and sampled actions")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    if not (args.run / "config.yaml").is_file():
-        sys.exit(f"error: {args.run} is not a run directory (no config.yaml)")
-    config, plan = load_run(args.run)
-    stages = stages_for(plan, config.method)
+    _, plan, stages = load_run_or_exit(args.run)
     run_policy = load_run_policy(args.run)
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
     set_random_seed(args.seed)

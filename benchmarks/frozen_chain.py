@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
+from run_dir import load_run_or_exit  # benchmarks/run_dir.py
 
-from leacl.train.checkpoint import load_run
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.evaluate import load_run_policy
-from leacl.train.stages import GoalEncoder, stages_for
+from leacl.train.stages import GoalEncoder
 from leacl.train.subtask_policies import SubtaskPolicies
 
 
@@ -40,10 +40,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    if not (args.run / "config.yaml").is_file():
-        sys.exit(f"error: {args.run} is not a run directory (no config.yaml)")
-    config, plan = load_run(args.run)
-    stages = stages_for(plan, config.method)
+    _, plan, stages = load_run_or_exit(args.run)
     names = [s.name for s in stages]
     live = load_run_policy(args.run, args.live)
     frozen, picks = {}, []
