@@ -37,7 +37,7 @@ def main() -> None:
                         help="keep the arm still, fingers closed, instead of running the policy")
     args = parser.parse_args()
     starts = scripted_starts(args)
-    model = load_run_policy(args.run, starts.checkpoint)  # frozen subtask policies included
+    policy = load_run_policy(args.run, starts.checkpoint)  # frozen subtask policies included
     scene_env = starts.scene_env
     still = np.zeros(scene_env.action_space.shape, dtype=np.float32)
     still[-1] = 1.0  # the gripper action closes at +1
@@ -64,7 +64,7 @@ def main() -> None:
         lost: list[str] = []
         success = False
         for step in range(1, starts.stage.horizon + 1):
-            action = still if args.still else model.predict(obs, deterministic=True)[0]
+            action = still if args.still else policy.predict(obs, deterministic=True)[0]
             obs, _, _, _, info = scene_env.step(action)
             if info["is_success"]:
                 success = True

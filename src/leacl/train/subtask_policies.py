@@ -99,17 +99,17 @@ def save_frozen(folder: Path, frozen: Mapping[int, Any]) -> None:
     for k, policy in frozen.items():
         buffer = io.BytesIO()
         torch.save(policy.state_dict(), buffer)
-        atomic_write_bytes(folder / f"subtask_{k}.pt", buffer.getvalue())
-    for k, path in _saved(folder).items():
-        if k not in frozen:
+        atomic_write_bytes(_path(folder, k), buffer.getvalue())
+    for path in folder.glob("subtask_*.pt"):
+        match = _FILE.fullmatch(path.name)
+        if match is not None and int(match.group(1)) not in frozen:
             path.unlink()
 
 
 def missing_frozen(folder: Path, record: Mapping[str, Any]) -> list[int]:
     """The subtasks whose frozen copy ``record`` (the folder's progress or summary) lists but
     ``folder`` lacks."""
-    saved = _saved(folder)
-    return [int(k) for k in record.get("frozen", []) if int(k) not in saved]
+    return [int(k) for k in record.get("frozen", []) if not _path(folder, int(k)).is_file()]
 
 
 def load_frozen(folder: Path, like: Any, record: Mapping[str, Any]) -> dict[int, Any]:
@@ -120,20 +120,13 @@ def load_frozen(folder: Path, like: Any, record: Mapping[str, Any]) -> dict[int,
         raise FileNotFoundError(f"{folder} lacks the frozen policies of subtasks {missing} "
                                 "(subtask_<k>.pt) that its record lists")
     frozen: dict[int, Any] = {}
-    saved = _saved(folder)
-    for k in record.get("frozen", []):
+    for k in map(int, record.get("frozen", [])):
         policy = frozen_copy(like)
-        policy.load_state_dict(torch.load(saved[int(k)], map_location=policy.device,
+        policy.load_state_dict(torch.load(_path(folder, k), map_location=policy.device,
                                           weights_only=True))
-        frozen[int(k)] = policy
+        frozen[k] = policy
     return frozen
 
 
-def _saved(folder: Path) -> dict[int, Path]:
-    """``subtask_<k>.pt`` files in ``folder``, by k."""
-    found = {}
-    for path in folder.glob("subtask_*.pt"):
-        match = _FILE.fullmatch(path.name)
-        if match is not None:
-            found[int(match.group(1))] = path
-    return found
+def _path(folder: Path, k: int) -> Path:
+    return folder / f"subtask_{k}.pt"
