@@ -42,7 +42,12 @@ def main() -> None:
     args = parser.parse_args()
     _, plan, stages = load_run_or_exit(args.run)
     names = [s.name for s in stages]
-    live = load_run_policy(args.run, args.live)
+    if args.live is not None and not (args.live / "model.zip").is_file():
+        sys.exit(f"error: --live {args.live}: holds no model.zip (give a checkpoint folder)")
+    try:
+        live = load_run_policy(args.run, args.live)
+    except FileNotFoundError as exc:  # the run has no model, or lacks a frozen copy
+        sys.exit(f"error: {exc}")
     frozen, picks = {}, []
     for item in args.freeze:
         key, _, folder = item.partition("=")
