@@ -6,8 +6,10 @@ drawn uniformly), or with ``--constructed`` from its init literals built on LIBE
 states, and classifies every episode that ends without success: whether an object the goal
 names was held at the start and lost on the way (each finger pad on it, under the plan's grasp
 rule; the step it was first lost), and which atoms of the goal fail at the end; also the median
-height of the goal's first object above its second at the starts. Shows whether
-a subtask drops the object, holds it where the goal is not met, or runs out of time. With
+height and horizontal distance of the goal's first object from its second at the starts, and
+the step at which the policy first commands the fingers open (median over the episodes that
+do). Shows whether a subtask drops the object, lets go of it too early, holds it where the goal
+is not met, or runs out of time. With
 ``--still`` the arm stands still with the fingers closed instead of the policy moving it: does
 the start itself keep its hold?
 
@@ -53,18 +55,25 @@ def main() -> None:
     pair = [sampler.resolver.place(name).box for name in first]
     rng = np.random.default_rng(args.seed)
     heights: list[float] = []
+    offsets: list[float] = []
+    opened_at: list[int] = []
     outcomes: Counter[str] = Counter()
     lost_at: list[int] = []
     for i in range(args.episodes):
         obs = starts.reset(i, rng)
         data = scene_env.scene.data
         if len(pair) == 2:
-            heights.append(float(pair[0].position(data)[2] - pair[1].position(data)[2]))
+            gap = pair[0].position(data) - pair[1].position(data)
+            heights.append(float(gap[2]))
+            offsets.append(float(np.linalg.norm(gap[:2])))
         holding = {obj for obj, test in held.items() if test(data)}
         lost: list[str] = []
-        success = False
+        success, opened = False, False
         for step in range(1, starts.stage.horizon + 1):
             action = still if args.still else policy.predict(obs, deterministic=True)[0]
+            if action[-1] < 0 and not opened:  # the gripper action opens below 0
+                opened = True
+                opened_at.append(step)
             obs, _, _, _, info = scene_env.step(action)
             if info["is_success"]:
                 success = True
@@ -83,7 +92,11 @@ def main() -> None:
     drops = (f"; first lost at step {int(np.median(lost_at))} (median; "
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
     if heights:
-        drops += f"; start height above {first[1].text}: median {np.median(heights):.3f} m"
+        drops += (f"; start height above {first[1].text}: median {np.median(heights):.3f} m, "
+                  f"horizontal distance: median {np.median(offsets):.3f} m")
+    if opened_at:
+        drops += (f"; fingers first opened at step {int(np.median(opened_at))} (median; "
+                  f"{len(opened_at)}/{args.episodes} episodes)")
     actor = "arm still, fingers closed" if args.still else "the policy"
     line = (f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
             f"{args.stage} from {starts.description}, {actor}, {args.episodes} episodes: "
