@@ -25,7 +25,6 @@ from run_dir import load_run_or_exit  # benchmarks/run_dir.py
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.evaluate import load_run_policy
 from leacl.train.stages import GoalEncoder
-from leacl.train.subtask_policies import SubtaskPolicies
 
 
 def main() -> None:
@@ -60,7 +59,7 @@ def main() -> None:
         frozen[k] = load_run_policy(args.run, Path(folder)).policy_for(k)
         picks.append(f"{names[k]} from {Path(folder).name}")
     encoder = GoalEncoder(stages)
-    mixed = SubtaskPolicies(live.live, {**live.frozen, **frozen}, len(stages), encoder.dim)
+    mixed = live.with_frozen(frozen)
     parts = []
     pool = EpisodePool(args.workers)
     try:

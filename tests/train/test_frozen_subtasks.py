@@ -57,6 +57,16 @@ def test_each_observation_is_acted_on_by_its_subtasks_policy():
                                np.stack([greedy(acting, row) for row in batch]), rtol=1e-6)
 
 
+def test_with_frozen_adds_policies_to_a_copy_and_leaves_the_original():
+    live, other = tiny_policy(0), tiny_policy(1)
+    acting = SubtaskPolicies(live, {}, N_STAGES, GOAL_DIM)
+    mixed = acting.with_frozen({1: other})
+    second = observation(1, np.random.default_rng(0))
+    np.testing.assert_allclose(greedy(mixed, second), greedy(other, second))
+    np.testing.assert_allclose(greedy(acting, second), greedy(live, second))
+    assert acting.frozen == {} and mixed.policy_for(0) is live
+
+
 def test_frozen_policies_are_saved_and_loaded_with_their_own_weights(tmp_path):
     live, other = tiny_policy(0), tiny_policy(1)
     (tmp_path / "subtask_0.pt").write_bytes(b"stale")  # not among the frozen: removed

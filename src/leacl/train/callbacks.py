@@ -153,8 +153,7 @@ class CurriculumCallback(BaseCallback):
     def acting_policy(self) -> SubtaskPolicies:
         """What acts for each subtask in chained episodes: its frozen copy, else the live
         policy."""
-        encoder = self.curriculum.encoder
-        return SubtaskPolicies(self.model.policy, self.frozen, len(encoder.stages), encoder.dim)
+        return SubtaskPolicies.for_encoder(self.model.policy, self.frozen, self.curriculum.encoder)
 
     def _advance(self, reason: str, rate: float | None) -> None:
         if self.config.freeze_subtasks:

@@ -25,7 +25,7 @@ from leacl.train.chain import ChainedEpisode, ChainedEvaluator, greedy_policy
 from leacl.train.checkpoint import latest_checkpoint, load_run
 from leacl.train.episode_pool import EpisodePool
 from leacl.train.ppo import fast_distributions, load_ppo
-from leacl.train.stages import GoalEncoder, stages_for
+from leacl.train.stages import GoalEncoder, Stage, stages_for
 from leacl.train.subtask_policies import SubtaskPolicies, load_frozen
 
 
@@ -71,20 +71,23 @@ def find_model(run_dir: Path) -> Path:
     return ckpt / "model.zip"
 
 
-def load_run_policy(run_dir: Path, folder: Path | None = None) -> SubtaskPolicies:
+def load_run_policy(run_dir: Path, folder: Path | None = None,
+                    stages: list[Stage] | None = None) -> SubtaskPolicies:
     """What acts for each subtask of the run in ``run_dir``: the model in ``folder`` (default:
     ``final/``, else the newest checkpoint) with the frozen subtask policies its record
     (``summary.json`` in ``final/``, else ``progress.json``) lists; FileNotFoundError when
-    one of those is missing."""
+    one of those is missing. ``stages``: the run's stages when the caller has them already
+    (default: read from its config and plan)."""
     model_path = find_model(run_dir) if folder is None else folder / "model.zip"
-    config, plan = load_run(run_dir)
-    encoder = GoalEncoder(stages_for(plan, config.method))
+    if stages is None:
+        config, plan = load_run(run_dir)
+        stages = stages_for(plan, config.method)
     live = load_ppo(model_path, None, "cpu").policy
     record_file = next((model_path.parent / name for name in ("summary.json", "progress.json")
                         if (model_path.parent / name).is_file()), None)
     record = json.loads(record_file.read_text()) if record_file is not None else {}
-    return SubtaskPolicies(live, load_frozen(model_path.parent, live, record),
-                           len(encoder.stages), encoder.dim)
+    return SubtaskPolicies.for_encoder(live, load_frozen(model_path.parent, live, record),
+                                       GoalEncoder(stages))
 
 
 def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: int = 0,
@@ -118,7 +121,7 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
                                   "elsewhere, or --force to replace it")
     config, plan = load_run(run_dir)
     stages = stages_for(plan, config.method)
-    policy = load_run_policy(run_dir)
+    policy = load_run_policy(run_dir, stages=stages)
     recover = config.chain_recover_after if recover_after is None else recover_after
     successes, steps_total, recoveries = 0, 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)

@@ -20,12 +20,15 @@ import io
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import torch
 
 from leacl.fileio import atomic_write_bytes
+
+if TYPE_CHECKING:
+    from leacl.train.stages import GoalEncoder
 
 _FILE = re.compile(r"subtask_(\d+)\.pt")
 
@@ -54,6 +57,16 @@ class SubtaskPolicies:
         self.frozen = dict(frozen)
         self.n_stages = n_stages
         self.goal_dim = goal_dim
+
+    @classmethod
+    def for_encoder(cls, live: Any, frozen: Mapping[int, Any], encoder: GoalEncoder
+                    ) -> SubtaskPolicies:
+        """Dispatch on the goal slot ``encoder`` writes (its subtasks' one-hot first)."""
+        return cls(live, frozen, len(encoder.stages), encoder.dim)
+
+    def with_frozen(self, extra: Mapping[int, Any]) -> SubtaskPolicies:
+        """A copy in which ``extra`` (subtask index -> policy) acts for those subtasks too."""
+        return SubtaskPolicies(self.live, {**self.frozen, **extra}, self.n_stages, self.goal_dim)
 
     def policy_for(self, k: int) -> Any:
         """The policy that acts for subtask ``k``: its frozen copy, else the live policy."""
