@@ -108,7 +108,7 @@ subtasks:
   - {d: 0.06, z: 0.4}
   - {d: 0.03, z: 0.4}
 - name: lower_bowl
-  text: lower the bowl towards the plate
+  text: lower the bowl onto the middle of the plate
   goal: (Proximity white_bowl_1 plate_1 ?z)
   init:
   - (Lift white_bowl_1 plate_1 0.15)  # held high: carry_bowl's end states already are
@@ -116,34 +116,37 @@ subtasks:
   horizon: 60
   params:
   - name: z
-    low: 0.1
+    low: 0.03
     high: 0.35
     easy: high
     sets: goal
-    doc: the bowl ends within this distance of the plate (m); carry_bowl ends about 0.3 m
-      above it
+    doc: the bowl's origin (its base) ends within this distance of the plate's centre (m);
+      carry_bowl ends about 0.3 m above it, and at 0.05 the bowl hangs just above the
+      plate's middle, where letting go puts it on the plate (On wants its centre within
+      3 cm of the plate's)
   ladder:
   - {z: 0.3}
-  - {z: 0.25}
   - {z: 0.2}
   - {z: 0.15}
+  - {z: 0.1}
+  - {z: 0.07}
+  - {z: 0.05}
 - name: place_bowl
   text: put the bowl down on the plate
   goal: (On white_bowl_1 plate_1)
   init:
   - (Proximity white_bowl_1 plate_1 ?r)
   start: previous
-  horizon: 80
+  horizon: 50
   params:
   - name: r
-    low: 0.05
-    high: 0.3
+    low: 0.02
+    high: 0.1
     easy: low
     sets: init
-    doc: start with the bowl in hand within this distance of the plate (m; lower_bowl ends
-      within 0.15)
+    doc: start with the bowl in hand within this distance of the plate's centre (m;
+      lower_bowl ends within 0.05)
   ladder:
+  - {r: 0.03}
+  - {r: 0.04}
   - {r: 0.05}
-  - {r: 0.08}
-  - {r: 0.11}
-  - {r: 0.15}
