@@ -1,9 +1,11 @@
 # Team-written plan for LEACL benchmark task 3: "pick up the ketchup and put it in the basket".
-# Five subtasks (the paper's human experts used six; their release step is not needed, since
-# LIBERO's In holds while the bottle is still in the hand): reach the bottle's grasp region,
-# grasp it, lift it to the basket's rim height, carry it over the basket, lower it in. Later
-# subtasks start where the previous one succeeded, with held-object starts close to the goal
-# at the easy end of their ladders (docs/plans.md, "Held-object starts").
+# Six subtasks, as the paper's human experts used (no release step: LIBERO's In holds while
+# the bottle is still in the hand): reach the bottle's grasp region, grasp it, lift it to the
+# basket's rim height, carry it over the basket, lower it towards the basket's inside, put it
+# in. Later subtasks start where the previous one succeeded, with held-object starts close to
+# the goal at the easy end of their ladders (docs/plans.md, "Held-object starts"); the lower's
+# ladder tightens its goal instead, since every carry end is over the basket already, where
+# an Align start holds at any tolerance (docs/plans.md, "Easy rungs").
 version: 1
 author: team
 grasp: pinch  # a grasp presses the object between the pads, not only touches it (docs/task-language.md, "Grasped")
@@ -75,17 +77,24 @@ subtasks:
   - {d: 0.03, z: 0.2, r: 0.45}
   - {d: 0.03, z: 0.2, r: 1.0}
 - name: lower_ketchup
-  text: lower the bottle into the basket
+  text: lower the bottle towards the basket's inside
+  goal: (Proximity ketchup_1 basket_1_contain_region ?z)
+  init:
+  - (Align ketchup_1 basket_1_contain_region 0.03)  # over the basket: carry_ketchup's end states already are
+  start: previous
+  horizon: 60
+  params:
+  - {name: z, low: 0.03, high: 0.3, easy: high, sets: goal, doc: "the bottle's origin ends within this distance of the basket's inside (m); carry_ketchup ends within 0.2"}
+  ladder:
+  - {z: 0.17}
+  - {z: 0.13}
+  - {z: 0.1}
+  - {z: 0.07}
+  - {z: 0.05}
+- name: put_ketchup
+  text: put the bottle in the basket
   goal: (In ketchup_1 basket_1_contain_region)
   init:
-  - (Align ketchup_1 basket_1_contain_region ?r)
+  - (Align ketchup_1 basket_1_contain_region 0.03)
   start: previous
-  horizon: 80
-  params:
-  - {name: r, low: 0.02, high: 1.0, easy: low, sets: init, doc: start in hand above the basket within this xy distance (m)}
-  ladder:
-  - {r: 0.02}
-  - {r: 0.05}
-  - {r: 0.1}
-  - {r: 0.3}
-  - {r: 1.0}
+  horizon: 60
