@@ -37,7 +37,7 @@ subtasks:
   - (Reach robot0_gripper ketchup_1_grasp_region 0.05)
   start: previous
   horizon: 60
-  hold: 1  # counted at the first pinch; the lift below tests that it lasts (docs/plans.md, "Lasting success")
+  hold: 5  # the pinch must last 0.25 s: run 1's grasps, counted at the first pinch, lost the bottle by step 2 of the lift in 17 of 20 (docs/plans.md, "Lasting success")
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
