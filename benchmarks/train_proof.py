@@ -28,6 +28,7 @@ from pathlib import Path
 
 from leacl.plan import load_plan, resolve_plan
 from leacl.sim.scene import BENCHMARK_SCENES
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.config import TrainConfig, parse_settings
 from leacl.train.evaluate import evaluate_run
 from leacl.train.trainer import train
@@ -48,13 +49,15 @@ def main() -> None:
     parser.add_argument("--plan", default=None, help="plan file (default: the built-in plan)")
     parser.add_argument("--tag", default="", help="suffix for the result files, e.g. v2")
     parser.add_argument("--force", action="store_true",
-                        help="replace existing runs in --runs and existing result files")
+                        help="replace existing runs in --runs, their evaluations and "
+                             "existing result files")
     parser.add_argument("--set", dest="settings", action="append", default=[],
                         metavar="KEY=VALUE", help="a training setting (as `leacl train --set`), "
                         "e.g. --set replay_fraction=0.2; repeatable")
     parser.add_argument("--evaluate-only", action="store_true",
-                        help="do not train: evaluate the finished runs already in --runs (e.g. "
-                             "after `leacl train --resume`) and write the results")
+                        help="do not train: evaluate the runs already in --runs (finished, e.g. "
+                             "after `leacl train --resume`, or stopped: their newest "
+                             "checkpoint) and write the results")
     args = parser.parse_args()
     try:
         settings = parse_settings(args.settings)
@@ -75,9 +78,8 @@ def main() -> None:
     for method in args.methods.split(","):
         run_dir = args.runs / f"{method}-s{args.seed}"
         if args.evaluate_only:
-            summary = json.loads((run_dir / "final" / "summary.json").read_text())
+            steps, stages = _stopped_or_finished(run_dir)
             history = json.loads((run_dir / "history.json").read_text())
-            steps, stages = summary["steps"], summary["stages"]
             wall = sum(h["wall_s"] for h, nxt in zip(history, [*history[1:], None], strict=True)
                        if nxt is None or nxt["wall_s"] < h["wall_s"])  # summed over resumes
         else:
@@ -90,7 +92,10 @@ def main() -> None:
             result = train(config, show_progress=sys.stderr.isatty())
             wall = time.perf_counter() - start
             steps, stages = result.steps, result.stages
-        ev = evaluate_run(run_dir, args.episodes, seed=args.seed)
+        try:
+            ev = evaluate_run(run_dir, args.episodes, seed=args.seed, force=args.force)
+        except FileExistsError as exc:  # an earlier evaluation of this run, same seed and size
+            sys.exit(f"error: {exc}")
         rows.append({"method": method, "success": ev.success_rate, "ci95": ev.ci95,
                      "reach": dict(zip(ev.stage_names, ev.stage_reach_rate, strict=True)),
                      "env_steps": steps, "wall_s": wall, "seed": args.seed,
@@ -98,6 +103,20 @@ def main() -> None:
         print(_row(rows[-1]), flush=True)
     command = " ".join(["python3", "benchmarks/train_proof.py", *sys.argv[1:]])
     _write(rows, command, args)
+
+
+def _stopped_or_finished(run_dir: Path) -> tuple[int, list[dict]]:
+    """Env steps and stage records of a run: from ``final/`` when it finished, else from its
+    newest checkpoint (a run stopped early; its unfinished stages have no ending)."""
+    summary = run_dir / "final" / "summary.json"
+    if summary.is_file():
+        data = json.loads(summary.read_text())
+        return data["steps"], data["stages"]
+    checkpoint = latest_checkpoint(run_dir)
+    if checkpoint is None:
+        sys.exit(f"error: {run_dir} has neither final/ nor a complete checkpoint to evaluate")
+    curriculum, _, progress = read_checkpoint(checkpoint)
+    return int(progress["steps"]), curriculum["records"]
 
 
 def _row(r: dict) -> str:
@@ -174,14 +193,20 @@ def _plot(rows: list[dict], path: Path, language: str) -> None:
 
 
 def _copy_run(src: Path, dst: Path) -> None:
-    """The parts of a run needed to re-evaluate it: config, plan, final policy, summary."""
+    """The parts of a run needed to re-evaluate it: config, plan, history and, in ``final/``,
+    the final policy with its summary, or for a stopped run its newest checkpoint's policy with
+    that checkpoint's record (progress.json); frozen subtask policies with either."""
+    folder = src / "final"
+    if not (folder / "model.zip").is_file():
+        folder = latest_checkpoint(src) or folder
     if dst.exists():
         shutil.rmtree(dst)
     (dst / "final").mkdir(parents=True)
     for name in ("config.yaml", "plan.yaml", "history.json"):
         shutil.copy2(src / name, dst / name)
-    for path in [src / "final" / "model.zip", src / "final" / "summary.json",
-                 *sorted((src / "final").glob("subtask_*.pt"))]:  # frozen subtask policies
+    record = next(folder / n for n in ("summary.json", "progress.json") if (folder / n).is_file())
+    for path in [folder / "model.zip", record,
+                 *sorted(folder.glob("subtask_*.pt"))]:  # frozen subtask policies
         shutil.copy2(path, dst / "final" / path.name)
 
 
