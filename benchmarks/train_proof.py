@@ -28,9 +28,9 @@ from pathlib import Path
 
 from leacl.plan import load_plan, resolve_plan
 from leacl.sim.scene import BENCHMARK_SCENES
-from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.checkpoint import read_checkpoint
 from leacl.train.config import TrainConfig, parse_settings
-from leacl.train.evaluate import evaluate_run
+from leacl.train.evaluate import evaluate_run, find_model, record_file
 from leacl.train.trainer import train
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -108,14 +108,15 @@ def main() -> None:
 def _stopped_or_finished(run_dir: Path) -> tuple[int, list[dict]]:
     """Env steps and stage records of a run: from ``final/`` when it finished, else from its
     newest checkpoint (a run stopped early; its unfinished stages have no ending)."""
-    summary = run_dir / "final" / "summary.json"
+    try:
+        folder = find_model(run_dir).parent
+    except FileNotFoundError as exc:
+        sys.exit(f"error: {exc}")
+    summary = folder / "summary.json"
     if summary.is_file():
         data = json.loads(summary.read_text())
         return data["steps"], data["stages"]
-    checkpoint = latest_checkpoint(run_dir)
-    if checkpoint is None:
-        sys.exit(f"error: {run_dir} has neither final/ nor a complete checkpoint to evaluate")
-    curriculum, _, progress = read_checkpoint(checkpoint)
+    curriculum, _, progress = read_checkpoint(folder)
     return int(progress["steps"]), curriculum["records"]
 
 
@@ -194,18 +195,16 @@ def _plot(rows: list[dict], path: Path, language: str) -> None:
 
 def _copy_run(src: Path, dst: Path) -> None:
     """The parts of a run needed to re-evaluate it: config, plan, history and, in ``final/``,
-    the final policy with its summary, or for a stopped run its newest checkpoint's policy with
-    that checkpoint's record (progress.json); frozen subtask policies with either."""
-    folder = src / "final"
-    if not (folder / "model.zip").is_file():
-        folder = latest_checkpoint(src) or folder
+    the policy `evaluate_run` took (the final one, or a stopped run's newest checkpoint's) with
+    its record and frozen subtask policies."""
+    folder = find_model(src).parent
     if dst.exists():
         shutil.rmtree(dst)
     (dst / "final").mkdir(parents=True)
     for name in ("config.yaml", "plan.yaml", "history.json"):
         shutil.copy2(src / name, dst / name)
-    record = next(folder / n for n in ("summary.json", "progress.json") if (folder / n).is_file())
-    for path in [folder / "model.zip", record,
+    record = record_file(folder)
+    for path in [folder / "model.zip", *([record] if record is not None else []),
                  *sorted(folder.glob("subtask_*.pt"))]:  # frozen subtask policies
         shutil.copy2(path, dst / "final" / path.name)
 

@@ -71,6 +71,13 @@ def find_model(run_dir: Path) -> Path:
     return ckpt / "model.zip"
 
 
+def record_file(folder: Path) -> Path | None:
+    """The record of the model in ``folder`` (which subtasks it holds frozen copies of):
+    ``summary.json`` in ``final/``, ``progress.json`` in a checkpoint; None without either."""
+    return next((folder / name for name in ("summary.json", "progress.json")
+                 if (folder / name).is_file()), None)
+
+
 def load_run_policy(run_dir: Path, folder: Path | None = None,
                     stages: list[Stage] | None = None) -> SubtaskPolicies:
     """What acts for each subtask of the run in ``run_dir``: the model in ``folder`` (default:
@@ -83,9 +90,8 @@ def load_run_policy(run_dir: Path, folder: Path | None = None,
         config, plan = load_run(run_dir)
         stages = stages_for(plan, config.method)
     live = load_ppo(model_path, None, "cpu").policy
-    record_file = next((model_path.parent / name for name in ("summary.json", "progress.json")
-                        if (model_path.parent / name).is_file()), None)
-    record = json.loads(record_file.read_text()) if record_file is not None else {}
+    record_path = record_file(model_path.parent)
+    record = json.loads(record_path.read_text()) if record_path is not None else {}
     return SubtaskPolicies.for_encoder(live, load_frozen(model_path.parent, live, record),
                                        GoalEncoder(stages))
 
