@@ -6,10 +6,11 @@ drawn uniformly), or with ``--constructed`` from its init literals built on LIBE
 states, and classifies every episode that ends without success: whether an object the goal
 names was held at the start and lost on the way (each finger pad on it, under the plan's grasp
 rule; the step it was first lost), and which atoms of the goal fail at the end; also the median
-height and horizontal distance of the goal's first object from its second at the starts, and
-the step at which the policy first commands the fingers open (median over the episodes that
-do). Shows whether a subtask drops the object, lets go of it too early, holds it where the goal
-is not met, or runs out of time. With
+height and horizontal distance of the goal's first object from its second at the starts, how
+many starts have the first object's origin inside the second's bounding box (where
+`Proximity` holds at any tolerance), and the step at which the policy first commands the
+fingers open (median over the episodes that do). Shows whether a subtask drops the object,
+lets go of it too early, holds it where the goal is not met, or runs out of time. With
 ``--still`` the arm stands still with the fingers closed instead of the policy moving it: does
 the start itself keep its hold?
 
@@ -25,6 +26,7 @@ import numpy as np
 from result_line import report  # benchmarks/result_line.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
+from leacl.sim.geometry import inside
 from leacl.sim.predicates import compile_formula, grasped_test
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
@@ -56,6 +58,7 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     heights: list[float] = []
     offsets: list[float] = []
+    in_box = 0
     opened_at: list[int] = []
     outcomes: Counter[str] = Counter()
     lost_at: list[int] = []
@@ -66,6 +69,7 @@ def main() -> None:
             gap = pair[0].position(data) - pair[1].position(data)
             heights.append(float(gap[2]))
             offsets.append(float(np.linalg.norm(gap[:2])))
+            in_box += inside(*pair[1].aabb(data), pair[0].position(data))
         holding = {obj for obj, test in held.items() if test(data)}
         lost: list[str] = []
         success, opened = False, False
@@ -93,7 +97,8 @@ def main() -> None:
              f"{min(lost_at)}-{max(lost_at)})" if lost_at else "")
     if heights:
         drops += (f"; start height above {first[1].text}: median {np.median(heights):.3f} m, "
-                  f"horizontal distance: median {np.median(offsets):.3f} m")
+                  f"horizontal distance: median {np.median(offsets):.3f} m, inside its "
+                  f"bounding box: {in_box}/{args.episodes}")
     if opened_at:
         drops += (f"; fingers first opened at step {int(np.median(opened_at))} (median; "
                   f"{len(opened_at)}/{args.episodes} episodes)")
