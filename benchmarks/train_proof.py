@@ -30,6 +30,7 @@ from leacl.plan import load_plan, resolve_plan
 from leacl.sim.scene import BENCHMARK_SCENES
 from leacl.train.checkpoint import read_checkpoint
 from leacl.train.config import TrainConfig, parse_settings
+from leacl.train.curriculum import stage_ending
 from leacl.train.evaluate import evaluate_run, find_model, record_file
 from leacl.train.trainer import train
 
@@ -122,7 +123,7 @@ def _stopped_or_finished(run_dir: Path) -> tuple[int, list[dict]]:
 
 def _row(r: dict) -> str:
     lo, hi = r["ci95"]
-    stages = ", ".join(f"{s['name']}: {s['reason'] or '-'} at {s['steps']:,}" for s in r["stages"])
+    stages = ", ".join(f"{s['name']}: {stage_ending(s)} at {s['steps']:,}" for s in r["stages"])
     return (f"| {r['method']} | {r['success']:.1%} ({lo:.1%}–{hi:.1%}) | "
             f"{', '.join(f'{k} {v:.0%}' for k, v in r['reach'].items())} | {r['env_steps']:,} | "
             f"{r['wall_s'] / 60:.1f} | {r['seed']} | {stages} |")
@@ -139,7 +140,7 @@ def _subtask_table(r: dict) -> str:
         built = (f"{s['constructed'] / s['episodes']:.0%}"
                  if s["episodes"] and "constructed" in s else "-")
         lines.append(f"| {s['name']} | {s['steps']:,} | {s['episodes']:,} | {rate:.0%} | "
-                     f"{built} | {held} | {s['reason'] or '-'} |")
+                     f"{built} | {held} | {stage_ending(s)} |")
     lines += ["", "Starts built: the share of the subtask's episodes whose init literals had to be "
               "constructed; the rest started as the base state (the previous subtask's end "
               "state, or LIBERO's initial state) already was. A ladder whose start parameter "

@@ -145,6 +145,8 @@ def run(
 
 
 def _print_stages(stages: list[dict], title: str) -> None:
+    from leacl.train.curriculum import stage_ending
+
     table = Table(title=title)
     for col in ("subtask", "env steps", "episodes", "train success (every rung)",
                 "starts built", "held-out (target)", "ended by"):
@@ -155,7 +157,7 @@ def _print_stages(stages: list[dict], title: str) -> None:
                  if s["episodes"] and "constructed" in s else "-")
         held = f"{s['eval_success']:.2f}" if s["eval_success"] is not None else "-"
         table.add_row(s["name"], f"{s['steps']:,}", str(s["episodes"]), rate, built, held,
-                      s["reason"] or "-")
+                      stage_ending(s))
     console.print(table)
     console.print("train success counts every training episode, easy rungs and replays "
                   "included; starts built: the share of episodes whose init literals had to be "

@@ -57,9 +57,12 @@ class CurriculumCallback(BaseCallback):
                  env_args: EnvArgs,
                  chain_args: tuple[Plan, list[Stage], Any],
                  pool: EpisodePool, stage_start: int, history: list[dict[str, Any]],
-                 frozen: dict[int, Any] | None = None):
+                 frozen: dict[int, Any] | None = None, takes_over: int | None = None):
         super().__init__()
         self.frozen: dict[int, Any] = {} if frozen is None else frozen
+        self.takes_over = takes_over
+        """A revisited subtask whose frozen copy becomes the live policy at the next rollout's
+        start (after the PPO update on the rollout that ended its predecessor)."""
         self.config = config
         self.curriculum = curriculum
         self.cvenv = cvenv
@@ -87,6 +90,9 @@ class CurriculumCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         self._lap("rollout")  # the time since the last rollout ended was SB3's PPO update
+        if self.takes_over is not None:
+            self.model.policy.load_state_dict(self.frozen.pop(self.takes_over).state_dict())
+            self.takes_over = None
 
     def _on_step(self) -> bool:
         return not self.done
@@ -112,25 +118,29 @@ class CurriculumCallback(BaseCallback):
 
     def _maybe_advance(self) -> None:
         cur, cfg = self.curriculum, self.config
-        k = cur.stage
         in_stage = self.num_timesteps - self.stage_start
-        stages_left = len(cur.stages) - k
+        stages_left = cur.stages_left()
         budget = (cfg.steps - self.stage_start) / stages_left
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
-            rate = stage_success(self.model.policy, self._pool, self._env_args, cur, k,
+            rate = stage_success(self.model.policy, self._pool, self._env_args, cur, cur.stage,
                                  cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
             if rate >= cfg.success_threshold and cfg.confirm_episodes:
-                more = stage_success(self.model.policy, self._pool, self._env_args, cur, k,
+                more = stage_success(self.model.policy, self._pool, self._env_args, cur,
+                                     cur.stage,
                                      cfg.confirm_episodes,
                                      cfg.seed + 50_000 + self.num_timesteps)
                 rate = ((rate * cfg.eval_episodes + more * cfg.confirm_episodes)
                         / (cfg.eval_episodes + cfg.confirm_episodes))
                 self.logger.record(f"eval/{cur.current.name}_confirmed", rate)
-            if rate >= cfg.success_threshold and self._chain_works(stages_left):
-                self._advance("mastered", rate)
-                return
+            if rate >= cfg.success_threshold:
+                if self._chain_works(stages_left):
+                    self._advance("mastered", rate)
+                    return
+                if cfg.revisit_stages and not cur.revisiting and cur.revisit_candidates():
+                    self._revisit(rate)
+                    return
         if in_stage >= budget and stages_left > 1:
             self._advance("budget", None)
 
@@ -159,6 +169,19 @@ class CurriculumCallback(BaseCallback):
         if self.config.freeze_subtasks:
             self.frozen[self.curriculum.stage] = frozen_copy(self.model.policy)
         self.curriculum.advance(reason, rate)
+        if self.curriculum.revisiting:
+            self.takes_over = self.curriculum.stage
+        self._next_stage()
+
+    def _revisit(self, rate: float) -> None:
+        """The last subtask is mastered but the chain falls short: freeze it and train the
+        earliest subtask its budget ended again, from its frozen copy (docs/training.md,
+        "Revisits")."""
+        self.frozen[self.curriculum.stage] = frozen_copy(self.model.policy)
+        self.takes_over = self.curriculum.revisit(rate)
+        self._next_stage()
+
+    def _next_stage(self) -> None:
         self.stage_start = self.num_timesteps
         self._last_eval = -self.config.eval_every
         if not self.curriculum.finished:
@@ -166,14 +189,17 @@ class CurriculumCallback(BaseCallback):
 
     def stage_label(self) -> str:
         cur = self.curriculum
-        return "done" if cur.finished else f"{cur.stage + 1}/{len(cur.stages)} {cur.current.name}"
+        if cur.finished:
+            return "done"
+        again = " (revisit)" if cur.revisiting else ""
+        return f"{cur.stage + 1}/{len(cur.stages)} {cur.current.name}{again}"
 
     def progress_dict(self, steps: int) -> dict[str, Any]:
         """What a checkpoint's ``progress.json`` holds, at ``steps`` env steps."""
         return {"steps": steps, "stage_start": self.stage_start,
                 "stage": self.curriculum.stage, "finished": self.curriculum.finished,
                 "records": [r.as_dict() for r in self.curriculum.records],
-                "frozen": sorted(self.frozen)}
+                "frozen": sorted(self.frozen), "takes_over": self.takes_over}
 
 
 class CheckpointCallback(BaseCallback):

@@ -79,6 +79,10 @@ class TrainConfig:
     """Keep a copy of the policy as it is when a subtask's stage ends and act with it for that
     subtask in chained episodes; the subtask is not replayed after (``replay_fraction`` and
     ``handoff_weight`` then do nothing; docs/training.md, "Frozen subtasks")."""
+    revisit_stages: bool = False
+    """With ``freeze_subtasks``: once the last subtask is mastered while the chain still falls
+    short, train again, earliest first and with the steps left, each subtask whose stage ended
+    by its budget (docs/training.md, "Revisits")."""
     start_buffer: int = 2_000
     """End states kept per subtask to start the next subtask from."""
     start_half_life: float = 0.0
@@ -119,6 +123,11 @@ class TrainConfig:
         if not isinstance(self.freeze_subtasks, bool):
             raise ValueError(f"freeze_subtasks must be true or false, got "
                              f"{self.freeze_subtasks!r}")
+        if not isinstance(self.revisit_stages, bool):
+            raise ValueError(f"revisit_stages must be true or false, got {self.revisit_stages!r}")
+        if self.revisit_stages and not self.freeze_subtasks:
+            raise ValueError("revisit_stages needs freeze_subtasks: true (a revisited subtask "
+                             "trains from its frozen copy while the others keep theirs)")
         if not self.handoff_weight >= 0.0:
             raise ValueError(f"handoff_weight must be >= 0, got {self.handoff_weight}")
         if not 0.0 <= self.replay_fraction < 1.0:

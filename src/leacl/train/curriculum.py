@@ -57,26 +57,47 @@ class StageRecord:
     (an earlier subtask's end state, or LIBERO's initial state)."""
     recent_constructed: deque = field(default_factory=lambda: deque(maxlen=100))
     """The same, per episode, for the last 100 (1.0: constructed)."""
+    revisit_from: int | None = None
+    """``steps`` when the stage was taken up again after the last one (None: never;
+    `Curriculum.revisit`)."""
+    revisit_reason: str = ""
+    """How the revisit ended: "mastered" or "budget" ("" while it runs)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "steps": self.steps, "episodes": self.episodes,
                 "successes": self.successes, "done": self.done, "reason": self.reason,
                 "eval_success": self.eval_success, "recent": list(self.recent),
                 "unbuilt": self.unbuilt, "constructed": self.constructed,
-                "recent_constructed": list(self.recent_constructed)}
+                "recent_constructed": list(self.recent_constructed),
+                "revisit_from": self.revisit_from, "revisit_reason": self.revisit_reason}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StageRecord:
         rec = cls(data["name"], data["steps"], data["episodes"], data["successes"], data["done"],
                   data["reason"], data["eval_success"], unbuilt=int(data.get("unbuilt", 0)),
-                  constructed=int(data.get("constructed", 0)))
+                  constructed=int(data.get("constructed", 0)),
+                  revisit_from=data.get("revisit_from"),
+                  revisit_reason=str(data.get("revisit_reason", "")))
         rec.recent.extend(data["recent"])
         rec.recent_constructed.extend(data.get("recent_constructed", []))
         return rec
 
 
+def stage_ending(record: dict[str, Any]) -> str:
+    """How a stage ended, for tables: its reason, then its revisit's ("budget; revisited:
+    mastered"), "-" while it runs."""
+    ending = record["reason"] or "-"
+    if record.get("revisit_from") is not None:
+        ending += f"; revisited: {record.get('revisit_reason') or '-'}"
+    return ending
+
+
 class Curriculum:
-    """Produces the next episode for the current stage and consumes finished ones."""
+    """Produces the next episode for the current stage and consumes finished ones.
+
+    Stages run in order; with revisits (`revisit`), once the last stage is done the stages
+    its budget ended are taken up again, earliest first, and the curriculum is finished after
+    the last of them."""
 
     def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
                  seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0,
@@ -209,9 +230,53 @@ class Curriculum:
         return bool(getattr(teacher, "target_reached", True))
 
     def advance(self, reason: str, eval_success: float | None) -> None:
+        """End the current stage (``reason``: "mastered" or "budget") and move to the next one:
+        the next stage in order, or while revisiting the next stage to revisit."""
         rec = self.records[self.stage]
+        if self.revisiting:
+            rec.done, rec.revisit_reason = True, reason
+            if eval_success is not None:
+                rec.eval_success = eval_success
+            waiting = self.revisit_candidates()
+            self.stage = waiting[0] if waiting else len(self.stages)
+            if waiting:
+                self._begin_revisit(waiting[0])
+            return
         rec.done, rec.reason, rec.eval_success = True, reason, eval_success
         self.stage += 1
+
+    @property
+    def revisiting(self) -> bool:
+        """Whether an earlier stage trains again after the last one was done."""
+        return not self.finished and self.records[-1].done
+
+    def revisit_candidates(self) -> list[int]:
+        """Stages before the last that their budget ended and that were not revisited yet."""
+        return [k for k, rec in enumerate(self.records[:-1])
+                if rec.done and rec.reason == "budget" and rec.revisit_from is None]
+
+    def revisit(self, eval_success: float | None) -> int:
+        """End the last stage as mastered and take up the first revisit candidate again;
+        returns its index."""
+        waiting = self.revisit_candidates()
+        if self.stage != len(self.stages) - 1 or not waiting:
+            raise RuntimeError("revisit needs the last stage running and a stage its budget "
+                               "ended")
+        self.advance("mastered", eval_success)  # finishes: the last stage was the current one
+        self.stage = waiting[0]
+        self._begin_revisit(waiting[0])
+        return waiting[0]
+
+    def _begin_revisit(self, k: int) -> None:
+        rec = self.records[k]
+        rec.done, rec.revisit_from = False, rec.steps
+
+    def stages_left(self) -> int:
+        """Stages still to run, the current one included (what the rest of the budget is
+        split over)."""
+        if self.revisiting:
+            return 1 + len(self.revisit_candidates())
+        return len(self.stages) - self.stage
 
     # --- logging and state --------------------------------------------------------------
 

@@ -100,11 +100,12 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
 
     torch.set_num_threads(config.torch_threads)
     history: list[dict[str, Any]] = []
-    stage_start = 0
+    stage_start, takes_over = 0, None
     if ckpt is not None:
         state, buffers, progress_state = read_checkpoint(ckpt)
         curriculum.load_state_dict(state, buffers)
         stage_start = int(progress_state["stage_start"])
+        takes_over = progress_state.get("takes_over")
         history_file = run_dir / "history.json"
         if history_file.is_file():
             history = [h for h in json.loads(history_file.read_text())
@@ -126,7 +127,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     pool = EpisodePool(config.eval_workers or cpu_cores())
     stages_cb = CurriculumCallback(config, curriculum, cvenv, env_args,
                                    (plan, stages, curriculum.encoder), pool, stage_start,
-                                   history, frozen)
+                                   history, frozen, takes_over)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)
     callbacks = CallbackList([stages_cb, checkpoints,
                               ProgressCallback(progress, config.steps, stages_cb)])
@@ -206,7 +207,9 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: Chec
     (budget-exhausted stages marked)."""
     for k in range(curriculum.stage, len(stages)):
         rec = curriculum.records[k]
-        if not rec.done:
+        if not rec.done and rec.revisit_from is not None:
+            rec.revisit_reason = "budget"
+        elif not rec.done:
             rec.reason = "budget"
     checkpoints.save(model)
     final = run_dir / "final"

@@ -1,0 +1,120 @@
+"""revisit_stages: after the last subtask is mastered while the chain falls short, the subtasks
+their budget ended train again from their frozen copies."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from leacl.plan import builtin_plan_for, load_plan
+from leacl.train.callbacks import CurriculumCallback
+from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.config import TrainConfig
+from leacl.train.curriculum import Curriculum, stage_ending
+from leacl.train.evaluate import load_run_policy
+from leacl.train.stages import stages_for
+from leacl.train.trainer import resume, train
+
+from .conftest import DRAWER
+from .test_frozen_subtasks import tiny_policy
+from .test_train_e2e import UNREACHABLE_TARGET, small_config
+
+
+def drawer_curriculum() -> Curriculum:
+    plan = load_plan(builtin_plan_for(DRAWER))
+    return Curriculum(stages_for(plan, "leacl"), teacher="ladder-adr", teacher_hp={}, seed=0,
+                      replay_fraction=0.0, start_buffer=4)
+
+
+def test_the_stages_its_budget_ended_are_revisited_in_order_then_the_curriculum_ends():
+    cur = drawer_curriculum()
+    assert cur.stages_left() == 2 and not cur.revisiting
+    with pytest.raises(RuntimeError, match="revisit needs"):
+        cur.revisit(0.95)  # the first stage is running, nothing to go back to
+    cur.records[0].steps = 500
+    cur.advance("budget", None)
+    assert cur.revisit_candidates() == [0] and cur.stages_left() == 1
+    assert cur.revisit(0.95) == 0
+    assert cur.stage == 0 and cur.revisiting and not cur.finished
+    assert cur.records[1].done and cur.records[1].reason == "mastered"
+    assert cur.records[0].revisit_from == 500 and not cur.records[0].done
+    assert cur.stages_left() == 1 and cur.revisit_candidates() == []
+
+    restored = drawer_curriculum()
+    restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
+    assert restored.stage == 0 and restored.revisiting
+    assert restored.records[0].revisit_from == 500
+
+    cur.advance("mastered", 0.9)
+    assert cur.finished and not cur.revisiting
+    assert cur.records[0].reason == "budget" and cur.records[0].revisit_reason == "mastered"
+    assert stage_ending(cur.records[0].as_dict()) == "budget; revisited: mastered"
+    assert stage_ending(cur.records[1].as_dict()) == "mastered"
+
+
+def test_revisits_need_frozen_subtasks():
+    with pytest.raises(ValueError, match="revisit_stages needs freeze_subtasks"):
+        TrainConfig(plan="drawer", out="x", revisit_stages=True)
+
+
+def test_a_revisited_subtask_takes_over_its_frozen_copy_after_the_update():
+    """The swap waits for the next rollout (the PPO update in between trains on the rollout
+    of the subtask before), then the live policy holds the copy's weights."""
+    config = TrainConfig(plan="drawer", out="x", freeze_subtasks=True, revisit_stages=True)
+    callback = CurriculumCallback(config, drawer_curriculum(), None, None, None, None, 0, [],
+                                  frozen={0: tiny_policy(1), 1: tiny_policy(2)}, takes_over=0)
+    live = tiny_policy(0)
+    callback.model = type("Model", (), {"policy": live})()
+    callback._on_rollout_start()
+    for a, b in zip(_weights(live), _weights(tiny_policy(1)), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert set(callback.frozen) == {1} and callback.takes_over is None
+    callback._on_rollout_start()  # nothing pending: the live policy is left alone
+    for a, b in zip(_weights(live), _weights(tiny_policy(1)), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.fixture
+def hard_then_easy(hard_plan, easy_plan):
+    """Subtask 1 is never solved (its stage ends by its budget), subtask 2 holds from the
+    start (mastered at once), and the target never holds (the chain fails)."""
+    data = yaml.safe_load(hard_plan.read_text())
+    easy = yaml.safe_load(easy_plan.read_text())["subtasks"][0]
+    data["subtasks"].append(dict(easy, name="near_handle_again"))
+    data["target"]["goal"] = UNREACHABLE_TARGET
+    hard_plan.write_text(yaml.safe_dump(data, sort_keys=False))
+    return hard_plan
+
+
+def _weights(policy) -> list[np.ndarray]:
+    return [p.detach().numpy().copy() for p in policy.parameters()]
+
+
+@pytest.mark.sim
+def test_a_budget_ended_subtask_trains_again_from_its_frozen_copy(hard_then_easy, tmp_path):
+    run = tmp_path / "run"
+    config = small_config(hard_then_easy, run, steps=1280, eval_every=128,
+                          freeze_subtasks=True, revisit_stages=True)
+    result = train(config, show_progress=False)
+    first, second = result.stages
+    assert first["reason"] == "budget" and second["reason"] == "mastered"
+    assert first["revisit_from"] is not None and first["revisit_reason"] == "budget"
+    assert first["steps"] > first["revisit_from"]  # it trained again
+    stages = [h["curriculum/stage"] for h in json.loads((run / "history.json").read_text())]
+    assert 1.0 in stages and stages[-1] == 0.0  # back to the first subtask after the second
+    policy = load_run_policy(run)
+    assert set(policy.frozen) == {1}  # the revisited subtask acts with the live policy
+
+    progress = read_checkpoint(latest_checkpoint(run))[2]
+    assert progress["takes_over"] is None and progress["frozen"] == [1]
+    live_before = _weights(policy.live)
+    resume(run, steps=1536, show_progress=False)
+    after = load_run_policy(run)
+    assert set(after.frozen) == {1}
+    assert any(not np.array_equal(a, b)
+               for a, b in zip(_weights(after.live), live_before, strict=True))
+    for a, b in zip(_weights(after.frozen[1]), _weights(policy.frozen[1]), strict=True):
+        np.testing.assert_array_equal(a, b)
