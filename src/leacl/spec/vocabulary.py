@@ -327,7 +327,7 @@ ARTICULATIONS: dict[str, Articulation] = {
 class VirtualSite:
     """A named place on a fixture or object that stock LIBERO's XML does not name but LIBERO+
     predicates target (the drawer handles, the microwave handle, the stove knob, the moka pot's
-    handle, the ketchup bottle's grasp region).
+    handle, the ketchup bottle's grasp region) or a grasp needs (the white-yellow mug's handle).
 
     The LIBERO+ authors added these as XML sites in their LIBERO fork; we keep the assets
     untouched and define the sites as data: the owning body (without the `<entity>_` prefix),
@@ -361,9 +361,13 @@ VIRTUAL_SITES: tuple[VirtualSite, ...] = (
     VirtualSite("flat_stove", "knob_region", "button", (0.0, 0.0, 0.0), (0.02, 0.02, 0.02)),
     # Objects: the body is the object's root `<object>_main`. The moka pot's handle is the loop
     # of collision geoms on its +y side; the ketchup bottle's grasp region is its neck below the
-    # cap (the bottle stands with its local y axis up), the part fingers reach from above.
+    # cap (the bottle stands with its local y axis up), the part fingers reach from above; the
+    # white-yellow mug's handle is the loop on its +x side, its upper half, where fingers from
+    # above close across the loop (a hand holding the mug there is beside it, not over it).
     VirtualSite("moka_pot", "handle_region", "main", (0.0, 0.064, 0.03), (0.0066, 0.03, 0.035)),
     VirtualSite("ketchup", "grasp_region", "main", (0.0, 0.035, 0.0), (0.02, 0.025, 0.018)),
+    VirtualSite("white_yellow_mug", "handle_region", "main", (0.055, 0.0, 0.072),
+                (0.01, 0.0088, 0.015)),
 )
 """Extra named sites per fixture category (see `VirtualSite`)."""
 
