@@ -8,7 +8,7 @@ grasp: pinch
 control: top-down
 subtasks:
 - name: reach_bowl
-  text: Move the gripper close to white_bowl_1, which sits on microwave_1_top_side.
+  text: Move the gripper close to white_bowl_1 on microwave_1_top_side.
   goal: (Reach robot0_gripper white_bowl_1 ?d)
   init:
   - (Reach robot0_gripper white_bowl_1 ?r)
@@ -16,7 +16,7 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
@@ -26,22 +26,20 @@ subtasks:
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the white bowl (m)
+    doc: maximum start distance of the gripper from the white bowl (m)
   ladder:
-  - d: 0.1
-    r: 0.15
   - d: 0.08
-    r: 0.2
+    r: 0.1
   - d: 0.06
-    r: 0.3
+    r: 0.15
   - d: 0.05
-    r: 0.4
+    r: 0.25
   - d: 0.04
-    r: 0.5
+    r: 0.4
   - d: 0.03
-    r: 0.65
+    r: 0.55
   - d: 0.025
-    r: 0.8
+    r: 0.75
   - d: 0.02
     r: 1.0
 - name: grasp_bowl
@@ -50,7 +48,7 @@ subtasks:
   init:
   - (Reach robot0_gripper white_bowl_1 ?r)
   start: previous
-  horizon: 80
+  horizon: 100
   params:
   - name: a
     low: 0.1
@@ -59,43 +57,43 @@ subtasks:
     sets: goal
     doc: required gripper closure on the white bowl (fraction, 1 = real grasp)
   - name: r
-    low: 0.02
-    high: 0.05
+    low: 0.03
+    high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the white bowl (m)
+    doc: maximum start distance of the gripper from the white bowl (m)
   ladder:
-  - a: 0.2
-    r: 0.02
-  - a: 0.35
-    r: 0.025
-  - a: 0.5
+  - a: 0.1
     r: 0.03
-  - a: 0.65
-    r: 0.035
-  - a: 0.8
-    r: 0.04
-  - a: 0.9
-    r: 0.045
-  - a: 1.0
+  - a: 0.25
     r: 0.05
+  - a: 0.4
+    r: 0.1
+  - a: 0.55
+    r: 0.2
+  - a: 0.7
+    r: 0.35
+  - a: 0.85
+    r: 0.6
+  - a: 1.0
+    r: 1.0
 - name: lift_bowl
-  text: Lift white_bowl_1 up off microwave_1_top_side.
+  text: Lift white_bowl_1 off microwave_1_top_side.
   goal: (Lift white_bowl_1 microwave_1_top_side ?h)
   init:
   - (Grasp white_bowl_1)
   start: previous
-  horizon: 80
+  horizon: 100
   hold: 10
   params:
   - name: h
     low: 0.0
-    high: 0.15
+    high: 0.1
     easy: low
     sets: goal
-    doc: height of the bowl bottom above the microwave top (m)
+    doc: height of the bowl's bottom above the microwave top (m)
   ladder:
-  - h: 0.005
+  - h: 0.0
   - h: 0.01
   - h: 0.02
   - h: 0.03
@@ -107,53 +105,50 @@ subtasks:
   init:
   - (Proximity white_bowl_1 plate_1 ?r)
   start: previous
-  horizon: 160
+  horizon: 200
   params:
   - name: d
-    low: 0.01
-    high: 0.3
+    low: 0.02
+    high: 0.2
     easy: high
     sets: goal
-    doc: xy tolerance of the held bowl over the plate (m)
+    doc: xy tolerance of the held bowl from the plate (m)
   - name: z
-    low: 0.05
-    high: 0.4
+    low: 0.1
+    high: 0.3
     easy: high
     sets: goal
     doc: 3-D distance tolerance of the held bowl from the plate (m)
   - name: r
-    low: 0.05
+    low: 0.1
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the held bowl from the plate (m)
+    doc: maximum start distance of the held bowl from the plate (m)
   ladder:
-  - d: 0.15
-    r: 0.1
-    z: 0.3
   - d: 0.12
     r: 0.15
     z: 0.25
-  - d: 0.09
-    r: 0.25
+  - d: 0.1
+    r: 0.2
+    z: 0.22
+  - d: 0.08
+    r: 0.3
     z: 0.2
-  - d: 0.07
-    r: 0.35
+  - d: 0.06
+    r: 0.4
     z: 0.17
-  - d: 0.05
-    r: 0.5
+  - d: 0.04
+    r: 0.55
     z: 0.14
-  - d: 0.035
-    r: 0.65
+  - d: 0.03
+    r: 0.75
     z: 0.12
-  - d: 0.025
-    r: 0.8
-    z: 0.11
   - d: 0.02
     r: 1.0
     z: 0.1
-- name: place_bowl_on_plate
-  text: Lower white_bowl_1 onto plate_1 so that it rests on plate_1.
+- name: lower_bowl_onto_plate
+  text: Lower white_bowl_1 until it rests on plate_1.
   goal: (On white_bowl_1 plate_1)
   init:
   - (Proximity white_bowl_1 plate_1 ?r)
@@ -161,15 +156,24 @@ subtasks:
   horizon: 100
   params:
   - name: r
-    low: 0.02
-    high: 0.1
+    low: 0.03
+    high: 0.15
     easy: low
     sets: init
-    doc: max start distance of the held bowl from the plate (m)
+    doc: maximum start distance of the held bowl from the plate (m)
   ladder:
-  - r: 0.02
-  - r: 0.035
+  - r: 0.03
   - r: 0.05
-  - r: 0.065
-  - r: 0.08
-  - r: 0.1
+  - r: 0.07
+  - r: 0.09
+  - r: 0.12
+  - r: 0.15
+- name: release_bowl
+  text: Open the gripper and let go of white_bowl_1 so it stays on plate_1.
+  goal: (And (On white_bowl_1 plate_1) (Not (Contact white_bowl_1)))
+  init:
+  - (On white_bowl_1 plate_1)
+  start: previous
+  horizon: 60
+  params: []
+  ladder: []

@@ -6,7 +6,7 @@ target:
   goal: null
 subtasks:
 - name: reach_bottom_handle
-  text: Move the gripper close to wooden_cabinet_1_bottom_handle, the handle of the bottom drawer of wooden_cabinet_1.
+  text: Move the gripper close to wooden_cabinet_1_bottom_handle.
   goal: (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?d)
   init:
   - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
@@ -14,7 +14,7 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
@@ -24,22 +24,20 @@ subtasks:
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the bottom handle (m)
+    doc: maximum start distance of the gripper from the bottom handle (m)
   ladder:
-  - d: 0.1
-    r: 0.15
   - d: 0.08
-    r: 0.2
+    r: 0.1
   - d: 0.06
-    r: 0.3
+    r: 0.15
   - d: 0.05
-    r: 0.4
+    r: 0.25
   - d: 0.04
-    r: 0.5
+    r: 0.4
   - d: 0.03
-    r: 0.65
+    r: 0.55
   - d: 0.025
-    r: 0.8
+    r: 0.75
   - d: 0.02
     r: 1.0
 - name: grasp_bottom_handle
@@ -48,7 +46,7 @@ subtasks:
   init:
   - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
   start: previous
-  horizon: 80
+  horizon: 100
   params:
   - name: a
     low: 0.1
@@ -57,95 +55,44 @@ subtasks:
     sets: goal
     doc: required gripper closure on the bottom handle (fraction, 1 = real grasp)
   - name: r
-    low: 0.02
-    high: 0.05
+    low: 0.03
+    high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the bottom handle (m)
+    doc: maximum start distance of the gripper from the bottom handle (m)
   ladder:
-  - a: 0.2
-    r: 0.02
-  - a: 0.35
-    r: 0.025
-  - a: 0.5
+  - a: 0.1
     r: 0.03
-  - a: 0.65
-    r: 0.035
-  - a: 0.8
-    r: 0.04
-  - a: 0.9
-    r: 0.045
+  - a: 0.25
+    r: 0.05
+  - a: 0.4
+    r: 0.1
+  - a: 0.55
+    r: 0.2
+  - a: 0.7
+    r: 0.35
+  - a: 0.85
+    r: 0.6
   - a: 1.0
-    r: 0.05
-- name: pull_bottom_drawer_partly
-  text: Pull wooden_cabinet_1_bottom_handle to open the bottom drawer (wooden_cabinet_1_bottom_region)
-    about halfway.
+    r: 1.0
+- name: pull_bottom_drawer_open
+  text: Pull the bottom drawer open so that wooden_cabinet_1_bottom_region is open.
   goal: (Open wooden_cabinet_1_bottom_region ?f)
-  init:
-  - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
+  init: []
   start: previous
-  horizon: 100
+  horizon: 200
   params:
   - name: f
-    low: 0.05
-    high: 0.5
-    easy: low
-    sets: goal
-    doc: required opening of the bottom drawer (fraction of LIBERO's open threshold)
-  - name: r
-    low: 0.02
-    high: 0.05
-    easy: low
-    sets: init
-    doc: max start distance of the gripper from the bottom handle (m)
-  ladder:
-  - f: 0.1
-    r: 0.02
-  - f: 0.15
-    r: 0.025
-  - f: 0.2
-    r: 0.03
-  - f: 0.28
-    r: 0.035
-  - f: 0.35
-    r: 0.04
-  - f: 0.42
-    r: 0.045
-  - f: 0.5
-    r: 0.05
-- name: open_bottom_drawer
-  text: Pull the bottom drawer further until wooden_cabinet_1_bottom_region is fully open.
-  goal: (Open wooden_cabinet_1_bottom_region ?f)
-  init:
-  - (Open wooden_cabinet_1_bottom_region 0.5)
-  - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
-  start: previous
-  horizon: 120
-  params:
-  - name: f
-    low: 0.5
+    low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: required opening of the bottom drawer (fraction of LIBERO's open threshold)
-  - name: r
-    low: 0.02
-    high: 0.05
-    easy: low
-    sets: init
-    doc: max start distance of the gripper from the bottom handle (m)
+    doc: fraction of the way from closed to LIBERO's open threshold the bottom drawer must reach (fraction)
   ladder:
-  - f: 0.58
-    r: 0.02
+  - f: 0.1
+  - f: 0.2
+  - f: 0.35
+  - f: 0.5
   - f: 0.65
-    r: 0.025
-  - f: 0.72
-    r: 0.03
   - f: 0.8
-    r: 0.035
-  - f: 0.87
-    r: 0.04
-  - f: 0.94
-    r: 0.045
   - f: 1.0
-    r: 0.05

@@ -8,7 +8,7 @@ grasp: pinch
 control: top-down
 subtasks:
 - name: reach_stove_knob
-  text: Move the gripper close to flat_stove_1_knob_region, the knob of flat_stove_1.
+  text: Move the gripper close to flat_stove_1_knob_region.
   goal: (Reach robot0_gripper flat_stove_1_knob_region ?d)
   init:
   - (Reach robot0_gripper flat_stove_1_knob_region ?r)
@@ -16,7 +16,7 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
@@ -26,63 +26,59 @@ subtasks:
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the stove knob (m)
+    doc: maximum start distance of the gripper from the stove knob (m)
   ladder:
-  - d: 0.1
-    r: 0.15
   - d: 0.08
-    r: 0.2
+    r: 0.1
   - d: 0.06
-    r: 0.3
+    r: 0.15
   - d: 0.05
-    r: 0.4
+    r: 0.25
   - d: 0.04
-    r: 0.5
+    r: 0.4
   - d: 0.03
-    r: 0.65
+    r: 0.55
   - d: 0.025
-    r: 0.8
+    r: 0.75
   - d: 0.02
     r: 1.0
 - name: turn_on_stove
-  text: Turn the knob at flat_stove_1_knob_region to turn on flat_stove_1.
+  text: Turn the knob so that flat_stove_1 is turned on.
   goal: (TurnOn flat_stove_1 ?f)
   init:
   - (Reach robot0_gripper flat_stove_1_knob_region ?r)
   start: previous
-  horizon: 100
+  horizon: 150
   params:
   - name: f
-    low: 0.05
+    low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: required knob rotation toward the turn-on threshold (fraction)
+    doc: fraction of the way from off to LIBERO's turn-on threshold the knob must turn (fraction)
   - name: r
-    low: 0.02
-    high: 0.05
+    low: 0.03
+    high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the stove knob (m)
+    doc: maximum start distance of the gripper from the stove knob (m)
   ladder:
   - f: 0.1
-    r: 0.02
-  - f: 0.2
-    r: 0.025
-  - f: 0.35
     r: 0.03
-  - f: 0.5
-    r: 0.035
-  - f: 0.65
-    r: 0.04
-  - f: 0.8
-    r: 0.045
-  - f: 0.9
+  - f: 0.25
     r: 0.05
+  - f: 0.4
+    r: 0.1
+  - f: 0.55
+    r: 0.2
+  - f: 0.7
+    r: 0.35
+  - f: 0.85
+    r: 0.6
   - f: 1.0
-    r: 0.05
+    r: 1.0
 - name: reach_moka_handle
-  text: Move the gripper close to moka_pot_1_handle_region, the handle of moka_pot_1.
+  text: Move the gripper close to moka_pot_1_handle_region.
   goal: (Reach robot0_gripper moka_pot_1_handle_region ?d)
   init:
   - (TurnOn flat_stove_1)
@@ -91,7 +87,7 @@ subtasks:
   horizon: 120
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
@@ -101,32 +97,30 @@ subtasks:
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the moka pot handle (m)
+    doc: maximum start distance of the gripper from the moka pot handle (m)
   ladder:
-  - d: 0.1
-    r: 0.15
   - d: 0.08
-    r: 0.2
+    r: 0.1
   - d: 0.06
-    r: 0.3
+    r: 0.15
   - d: 0.05
-    r: 0.4
+    r: 0.25
   - d: 0.04
-    r: 0.5
+    r: 0.4
   - d: 0.03
-    r: 0.65
+    r: 0.55
   - d: 0.025
-    r: 0.8
+    r: 0.75
   - d: 0.02
     r: 1.0
 - name: grasp_moka_handle
-  text: Grasp moka_pot_1 by moka_pot_1_handle_region.
+  text: Grasp moka_pot_1 at moka_pot_1_handle_region.
   goal: (Grasp moka_pot_1_handle_region ?a)
   init:
   - (TurnOn flat_stove_1)
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
-  horizon: 80
+  horizon: 100
   params:
   - name: a
     low: 0.1
@@ -135,49 +129,48 @@ subtasks:
     sets: goal
     doc: required gripper closure on the moka pot handle (fraction, 1 = real grasp)
   - name: r
-    low: 0.02
-    high: 0.05
+    low: 0.03
+    high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the gripper from the moka pot handle (m)
+    doc: maximum start distance of the gripper from the moka pot handle (m)
   ladder:
-  - a: 0.2
-    r: 0.02
-  - a: 0.35
-    r: 0.025
-  - a: 0.5
+  - a: 0.1
     r: 0.03
-  - a: 0.65
-    r: 0.035
-  - a: 0.8
-    r: 0.04
-  - a: 0.9
-    r: 0.045
-  - a: 1.0
+  - a: 0.25
     r: 0.05
+  - a: 0.4
+    r: 0.1
+  - a: 0.55
+    r: 0.2
+  - a: 0.7
+    r: 0.35
+  - a: 0.85
+    r: 0.6
+  - a: 1.0
+    r: 1.0
 - name: lift_moka_pot
-  text: Lift moka_pot_1 up off kitchen_table.
+  text: Lift moka_pot_1 off kitchen_table.
   goal: (Lift moka_pot_1 kitchen_table ?h)
   init:
   - (TurnOn flat_stove_1)
   - (Grasp moka_pot_1_handle_region)
   start: previous
-  horizon: 80
+  horizon: 100
   hold: 10
   params:
   - name: h
     low: 0.0
-    high: 0.2
+    high: 0.12
     easy: low
     sets: goal
-    doc: height of the moka pot bottom above the table top (m)
+    doc: height of the moka pot's bottom above the table top (m)
   ladder:
-  - h: 0.005
-  - h: 0.01
-  - h: 0.02
-  - h: 0.035
-  - h: 0.05
-  - h: 0.065
+  - h: 0.0
+  - h: 0.015
+  - h: 0.03
+  - h: 0.045
+  - h: 0.06
   - h: 0.08
 - name: carry_moka_over_stove
   text: Carry moka_pot_1 until it is held just above flat_stove_1_cook_region.
@@ -187,70 +180,78 @@ subtasks:
   - (TurnOn flat_stove_1)
   - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
-  horizon: 160
+  horizon: 200
   params:
   - name: d
     low: 0.01
+    high: 0.2
+    easy: high
+    sets: goal
+    doc: xy tolerance of the held moka pot from the stove's cook region (m)
+  - name: z
+    low: 0.1
     high: 0.3
     easy: high
     sets: goal
-    doc: xy tolerance of the held moka pot over the stove cook region (m)
-  - name: z
-    low: 0.05
-    high: 0.4
-    easy: high
-    sets: goal
-    doc: 3-D distance tolerance of the held moka pot from the stove cook region (m)
+    doc: 3-D distance tolerance of the held moka pot from the stove's cook region (m)
   - name: r
-    low: 0.1
+    low: 0.15
     high: 1.0
     easy: low
     sets: init
-    doc: max start distance of the held moka pot from the stove cook region (m)
+    doc: maximum start distance of the held moka pot from the stove's cook region (m)
   ladder:
-  - d: 0.15
-    r: 0.15
-    z: 0.3
   - d: 0.12
-    r: 0.2
+    r: 0.15
     z: 0.25
-  - d: 0.09
-    r: 0.28
-    z: 0.2
-  - d: 0.07
-    r: 0.36
-    z: 0.17
-  - d: 0.05
-    r: 0.5
-    z: 0.14
-  - d: 0.035
-    r: 0.65
-    z: 0.12
-  - d: 0.025
-    r: 0.8
-    z: 0.11
+  - d: 0.1
+    r: 0.2
+    z: 0.22
+  - d: 0.08
+    r: 0.3
+    z: 0.19
+  - d: 0.06
+    r: 0.4
+    z: 0.16
+  - d: 0.04
+    r: 0.55
+    z: 0.13
   - d: 0.02
+    r: 0.75
+    z: 0.11
+  - d: 0.01
     r: 1.0
     z: 0.1
-- name: place_moka_on_stove
-  text: Lower moka_pot_1 onto flat_stove_1_cook_region so that it rests there, keeping flat_stove_1 turned
-    on.
-  goal: (And (TurnOn flat_stove_1) (On moka_pot_1 flat_stove_1_cook_region))
+- name: lower_moka_onto_stove
+  text: Lower moka_pot_1 until it rests on flat_stove_1_cook_region.
+  goal: (On moka_pot_1 flat_stove_1_cook_region)
   init:
   - (TurnOn flat_stove_1)
-  - (Align moka_pot_1 flat_stove_1_cook_region ?r)
+  - (Align moka_pot_1 flat_stove_1_cook_region)
+  - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
   horizon: 100
   params:
   - name: r
-    low: 0.01
-    high: 0.05
+    low: 0.03
+    high: 0.15
     easy: low
     sets: init
-    doc: max xy start offset of the held moka pot from the stove cook region (m)
+    doc: maximum start distance of the held moka pot from the stove's cook region (m)
   ladder:
-  - r: 0.01
-  - r: 0.02
   - r: 0.03
-  - r: 0.04
   - r: 0.05
+  - r: 0.07
+  - r: 0.09
+  - r: 0.12
+  - r: 0.15
+- name: release_moka_pot
+  text: Open the gripper and let go of moka_pot_1 so it stays on flat_stove_1_cook_region.
+  goal: "(And\n  (TurnOn flat_stove_1)\n  (On moka_pot_1 flat_stove_1_cook_region)\n  (Not (Contact moka_pot_1)))"
+  init:
+  - (TurnOn flat_stove_1)
+  - (On moka_pot_1 flat_stove_1_cook_region)
+  start: previous
+  horizon: 60
+  params: []
+  ladder: []
