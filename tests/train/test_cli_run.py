@@ -56,7 +56,7 @@ def test_every_training_setting_is_reachable_with_set():
     names = [f for f in TrainConfig.__dataclass_fields__ if f not in ("plan", "out")]
     values = {"method": "sparse", "teacher": "alp-gmm", "teacher_hp": {"fit_rate": 100},
               "net_arch": [64, 64], "device": "cpu", "envs_per_worker": 3, "eval_workers": "null",
-              "freeze_subtasks": "true"}
+              "freeze_subtasks": "true", "revisit_stages": "true"}
     defaults = TrainConfig(plan="p", out="o")
     items = [f"{n}={values.get(n, 0.5 if isinstance(getattr(defaults, n), float) else 7)}"
              for n in names]
@@ -64,7 +64,7 @@ def test_every_training_setting_is_reachable_with_set():
     config = TrainConfig.from_overrides(plan="p", out="o", **parsed)
     assert set(parsed) == set(names) and config.net_arch == [64, 64] and config.steps == 7
     assert config.replay_fraction == 0.5 and config.teacher_hp == {"fit_rate": 100}
-    assert config.freeze_subtasks is True
+    assert config.freeze_subtasks is True and config.revisit_stages is True
 
 
 @pytest.mark.parametrize("item, message", [
