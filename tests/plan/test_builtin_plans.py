@@ -17,9 +17,10 @@ from leacl.sim.scene import BENCHMARK_SCENES
 from leacl.train.episode_env import START_TRIES
 
 TASKS = sorted(BENCHMARK_SCENES)
-SUBTASK_COUNTS = {"drawer": 2, "bowl": 6, "ketchup": 6, "moka": 4, "mug": 7}
+SUBTASK_COUNTS = {"drawer": 2, "bowl": 6, "ketchup": 6, "moka": 5, "mug": 7}
 """The paper's human experts used 2, 5, 6, 4 and 5 (bowl: the descent over the plate is a
-subtask of its own, docs/plans.md "Easy rungs"; ketchup: a descent towards the basket's inside
+subtask of its own, docs/plans.md "Easy rungs"; moka: reaching into the handle is one too,
+benchmarks/results/moka_proof_run1.md; ketchup: a descent towards the basket's inside
 in place of a release, which LIBERO's In does not need; mug: a lift, and the way into the
 microwave as a subtask of its own, docs/plans.md "Task 5")."""
 

@@ -1,6 +1,8 @@
 # Team-written plan for LEACL benchmark task 4: "turn on the stove and put the moka pot on it".
-# Four subtasks, as the paper's human experts used: turn the stove's knob on, grasp the pot by
-# its handle, carry it over the cooking region, set it down there with the stove still on.
+# Five subtasks (the paper's human experts used four): turn the stove's knob on, move the hand
+# into the pot's handle, grasp the handle, carry the pot over the cooking region, set it down
+# there with the stove still on. Reaching into the handle is a subtask of its own, as in tasks
+# 2 and 3 (benchmarks/results/moka_proof_run1.md: as one subtask with the grasp it stalled).
 # Later subtasks start where the previous one succeeded; their init literals keep the stove on
 # and, at the easy end of the ladders, start with the pot in hand near the goal
 # (docs/plans.md, "Held-object starts").
@@ -28,24 +30,39 @@ subtasks:
   - {f: 0.7, r: 0.4}
   - {f: 1.0, r: 0.7}
   - {f: 1.0, r: 1.0}
-- name: grasp_pot
-  text: grasp the moka pot by its handle
-  goal: (Grasp moka_pot_1_handle_region ?a)
+- name: reach_pot
+  text: move the gripper to the moka pot's handle
+  goal: (Reach robot0_gripper moka_pot_1_handle_region ?d)
   init:
   - (TurnOn flat_stove_1)
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
-  horizon: 100
+  horizon: 80
+  params:
+  - {name: d, low: 0.0, high: 0.1, easy: high, sets: goal, doc: "reach tolerance around the handle (m; 0 = inside its box)"}
+  - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}
+  ladder:
+  - {d: 0.1, r: 0.2}
+  - {d: 0.05, r: 0.3}
+  - {d: 0.02, r: 0.5}
+  - {d: 0.0, r: 0.7}
+  - {d: 0.0, r: 1.0}
+- name: grasp_pot
+  text: close the fingers on the moka pot's handle
+  goal: (Grasp moka_pot_1_handle_region ?a)
+  init:
+  - (TurnOn flat_stove_1)
+  - (Reach robot0_gripper moka_pot_1_handle_region 0.05)
+  start: previous
+  horizon: 60
   hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
-  - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}
   ladder:
-  - {a: 0.6, r: 0.05}
-  - {a: 0.8, r: 0.1}
-  - {a: 1.0, r: 0.2}
-  - {a: 1.0, r: 0.5}
-  - {a: 1.0, r: 1.0}
+  - {a: 0.6}
+  - {a: 0.8}
+  - {a: 0.95}
+  - {a: 1.0}
 - name: carry_pot
   text: carry the pot low over the stove's cooking region
   goal: (And (Align moka_pot_1 flat_stove_1_cook_region ?d) (Proximity moka_pot_1 flat_stove_1_cook_region ?z))
