@@ -100,9 +100,8 @@ class Inserter:
             if abs(turn) < np.radians(6):
                 go("carry")
         elif self.phase in ("carry", "hold_push"):
-            hand_to = self.near_face - args.stop - eef[:2] @ self.inward
-            if self.phase == "hold_push":
-                hand_to = 0.05
+            hand_to = (0.05 if self.phase == "hold_push"
+                       else self.near_face - args.stop - eef[:2] @ self.inward)
             side = args.lateral - (p[:2] - self.centre[:2]) @ self.across
             move = hand_to * self.inward + side * self.across
             act[:2] = np.clip(move / 0.04, -1.0, 1.0)

@@ -24,7 +24,8 @@ pytestmark = pytest.mark.sim
 OUTSIDE = "libero_object/pick_up_the_orange_juice_and_place_it_in_the_basket.bddl"
 STUDY = "libero_90/STUDY_SCENE3_pick_up_the_red_mug_and_place_it_to_the_right_of_the_caddy.bddl"
 
-# (scene, object, what it is): five shapes, five scenes, two of them outside the five tasks.
+# (scene, object, what it is): six objects of five shapes, five scenes, two of them outside the
+# five tasks.
 SHAPES = [
     ("bowl", "white_bowl_1", "bowl (rim grasp)"),
     (OUTSIDE, "butter_1", "flat box on the floor"),

@@ -19,7 +19,7 @@ from leacl.train.stages import stages_for
 from leacl.train.trainer import resume, train
 
 from .conftest import DRAWER
-from .test_frozen_subtasks import tiny_policy
+from .test_frozen_subtasks import _weights, tiny_policy
 from .test_train_e2e import UNREACHABLE_TARGET, small_config
 
 
@@ -87,10 +87,6 @@ def hard_then_easy(hard_plan, easy_plan):
     data["target"]["goal"] = UNREACHABLE_TARGET
     hard_plan.write_text(yaml.safe_dump(data, sort_keys=False))
     return hard_plan
-
-
-def _weights(policy) -> list[np.ndarray]:
-    return [p.detach().numpy().copy() for p in policy.parameters()]
 
 
 @pytest.mark.sim

@@ -237,10 +237,7 @@ class Curriculum:
             rec.done, rec.revisit_reason = True, reason
             if eval_success is not None:
                 rec.eval_success = eval_success
-            waiting = self.revisit_candidates()
-            self.stage = waiting[0] if waiting else len(self.stages)
-            if waiting:
-                self._begin_revisit(waiting[0])
+            self._next_revisit()
             return
         rec.done, rec.reason, rec.eval_success = True, reason, eval_success
         self.stage += 1
@@ -258,18 +255,20 @@ class Curriculum:
     def revisit(self, eval_success: float | None) -> int:
         """End the last stage as mastered and take up the first revisit candidate again;
         returns its index."""
-        waiting = self.revisit_candidates()
-        if self.stage != len(self.stages) - 1 or not waiting:
+        if self.stage != len(self.stages) - 1 or not self.revisit_candidates():
             raise RuntimeError("revisit needs the last stage running and a stage its budget "
                                "ended")
         self.advance("mastered", eval_success)  # finishes: the last stage was the current one
-        self.stage = waiting[0]
-        self._begin_revisit(waiting[0])
-        return waiting[0]
+        self._next_revisit()
+        return self.stage
 
-    def _begin_revisit(self, k: int) -> None:
-        rec = self.records[k]
-        rec.done, rec.revisit_from = False, rec.steps
+    def _next_revisit(self) -> None:
+        """Take up the first revisit candidate, or finish when none is left."""
+        waiting = self.revisit_candidates()
+        self.stage = waiting[0] if waiting else len(self.stages)
+        if waiting:
+            rec = self.records[self.stage]
+            rec.done, rec.revisit_from = False, rec.steps
 
     def stages_left(self) -> int:
         """Stages still to run, the current one included (what the rest of the budget is
