@@ -33,7 +33,7 @@ from scripted_starts import scripted_starts  # benchmarks/scripted_starts.py
 from leacl.plan import instantiate, load_plan, resolve_plan
 from leacl.sim.samplers.base import ConstructionError
 from leacl.sim.scene import BENCHMARK_SCENES
-from leacl.spec import format_formula, parse_formula
+from leacl.spec import SpecError, format_formula, parse_formula
 from leacl.spec.instance import Instance
 from leacl.train.episode_env import EnvArgs
 from leacl.train.stages import GoalEncoder, Stage, stages_for
@@ -104,7 +104,7 @@ def _built_bases(args: argparse.Namespace
     for text in args.base:
         literal, diagnostics = parse_formula(text)
         if literal is None:
-            sys.exit(f"error: --base {text!r}: {diagnostics}")
+            sys.exit(f"error: --base {text!r}: {SpecError(diagnostics)}")
         literals.append(literal)
     base = tuple(literals)
     k = names.index(args.stage)

@@ -28,6 +28,7 @@ asks the gripper to be out of the region and not touching the object (`PlaceIn` 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,7 @@ from leacl.sim.predicates import compile_formula
 from leacl.sim.samplers import ConstructionError
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.sim.scene import BENCHMARK_SCENES
-from leacl.spec import parse_formula
+from leacl.spec import SpecError, parse_formula
 from leacl.spec.instance import Instance
 from leacl.spec.model import Name, atoms
 
@@ -156,11 +157,16 @@ def main() -> None:
                         help="the fingertips push this high (m) above the object's origin")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    plan = load_plan(resolve_plan(BENCHMARK_SCENES.get(args.plan, args.plan)))
+    try:
+        plan = load_plan(resolve_plan(BENCHMARK_SCENES.get(args.plan, args.plan)))
+    except (FileNotFoundError, ValueError) as exc:
+        sys.exit(f"error: {args.plan}: {exc}")
+    literal, diagnostics = parse_formula(args.grasp)
+    if literal is None:
+        sys.exit(f"error: --grasp {args.grasp!r}: {SpecError(diagnostics)}")
     obj, region = in_literal(plan)
     env = LiberoEnv(plan.spec.target.bddl, control=plan.control, grasp_rule=plan.grasp_rule)
     sampler = InitSampler(env.scene)
-    literal = parse_formula(args.grasp)[0]
 
     def test(text: str):
         return compile_formula(parse_formula(text)[0], env.scene.model, sampler.problem,
@@ -175,6 +181,8 @@ def main() -> None:
                                        "instance": Instance(goal=literal, init=(literal,))})
         except ConstructionError:
             continue
+        except SpecError as exc:  # a name the scene does not have
+            sys.exit(f"error: --grasp {args.grasp!r}: {exc}")
         built += 1
         controller = Inserter(env, sampler, obj, region, args)
         for step in range(args.horizon):
