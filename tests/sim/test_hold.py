@@ -128,6 +128,26 @@ def test_carried_starts_hold_their_literal_and_are_seeded(scenes, literal) -> No
     assert np.array_equal(state.get_flat_state(scene), first)
 
 
+def test_the_plates_center_region_is_its_middle(scenes) -> None:
+    """`plate_1` counts a bowl held anywhere over the plate; `plate_1_center_region` only near
+    its middle, where letting go sets the bowl down `On` the plate."""
+    scene = start(scenes, "bowl", "(Proximity white_bowl_1 plate_1_center_region 0.03)", seed=2)
+    assert holds(scene, "(Align white_bowl_1 plate_1_center_region 0.03)")
+    steps(scene, 30, grip=-1.0)
+    assert holds(scene, "(On white_bowl_1 plate_1)")
+    off_centre = "(And (Align white_bowl_1 plate_1) (Lift white_bowl_1 plate_1 0.05))"
+    scene = start(scenes, "bowl", "(Proximity white_bowl_1 plate_1 0.08)", seed=2)
+    plate = scene.data.xpos[scene.index.objects["plate_1"].body_id].copy()
+    for _ in range(40):  # move the hand until the bowl is over the plate's rim, 4.5 cm out
+        bowl = scene.data.xpos[scene.index.objects["white_bowl_1"].body_id]
+        error = plate + np.array([0.045, 0.0, 0.08]) - bowl
+        scene.step(np.array([*np.clip(error * 20, -1, 1), 0, 0, 0, 1.0]))
+    assert holds(scene, off_centre)
+    assert not holds(scene, "(Align white_bowl_1 plate_1_center_region 0.03)")
+    steps(scene, 30, grip=-1.0)
+    assert not holds(scene, "(On white_bowl_1 plate_1)")
+
+
 def test_an_object_out_of_reach_is_reported_and_rolled_back(scenes) -> None:
     scene = start(scenes, "bowl", "(True)")
     state.set_object_pose(scene, "plate_1", np.array([1.4, 0.0, 1.0]), np.array([1, 0, 0, 0.0]))

@@ -327,7 +327,8 @@ ARTICULATIONS: dict[str, Articulation] = {
 class VirtualSite:
     """A named place on a fixture or object that stock LIBERO's XML does not name but LIBERO+
     predicates target (the drawer handles, the microwave handle, the stove knob, the moka pot's
-    handle, the ketchup bottle's grasp region) or a grasp needs (the white-yellow mug's handle).
+    handle, the ketchup bottle's grasp region), a grasp needs (the white-yellow mug's handle) or a
+    placement aims at (the plate's middle).
 
     The LIBERO+ authors added these as XML sites in their LIBERO fork; we keep the assets
     untouched and define the sites as data: the owning body (without the `<entity>_` prefix),
@@ -368,6 +369,11 @@ VIRTUAL_SITES: tuple[VirtualSite, ...] = (
     VirtualSite("ketchup", "grasp_region", "main", (0.0, 0.035, 0.0), (0.02, 0.025, 0.018)),
     VirtualSite("white_yellow_mug", "handle_region", "main", (0.055, 0.0, 0.072),
                 (0.01, 0.0088, 0.015)),
+    # The plate's middle: a 3 x 3 cm box from the plate's origin up 2 cm (its floor's top is
+    # 0.55 cm above the origin, its rim reaches 5.5 cm out). LIBERO's `On(x, plate)` wants x's
+    # origin within 3 cm of the plate's in xy; `Align`/`Proximity` to `plate_1` count anywhere
+    # over the plate, to this site only over its middle.
+    VirtualSite("plate", "center_region", "main", (0.0, 0.0, 0.01), (0.015, 0.015, 0.01)),
 )
 """Extra named sites per fixture category (see `VirtualSite`)."""
 
