@@ -21,6 +21,7 @@ from leacl.plan import instantiate, load_plan
 from leacl.plan.plan import Plan
 from leacl.sim.robot import ARM_JOINTS
 from leacl.spec.instance import Instance
+from leacl.teachers import StateError
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
@@ -118,7 +119,10 @@ def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
     curriculum = Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,
                             replay_fraction=0.0, start_buffer=10**6)
     state, buffers, progress = read_checkpoint(ckpt)
-    curriculum.load_state_dict(state, buffers)
+    try:
+        curriculum.load_state_dict(state, buffers)
+    except StateError as exc:
+        sys.exit(f"error: {ckpt}: {exc}")
     pool = curriculum.buffers[k - 1]
     if not pool and not args.constructed:
         sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")

@@ -74,6 +74,16 @@ def test_3_a_run_killed_before_its_final_model_is_finished_by_resume(finished_ru
     assert result.steps == 256 and (finished_run / "final" / "model.zip").is_file()
 
 
+def test_3_a_plan_edited_after_the_checkpoint_is_named_and_the_run_left_alone(finished_run):
+    plan = finished_run / "plan.yaml"
+    plan.write_text(plan.read_text().replace("d: 0.02", "d: 0.05").replace("d: 0.0\n", "d: 0.01\n"))
+    before = _digest(finished_run)
+    with pytest.raises(ValueError, match="subtask 'near_handle': .*the plan changed after the "
+                                         "checkpoint: restore its plan.yaml"):
+        resume(finished_run, steps=384, show_progress=False)
+    assert _digest(finished_run) == before
+
+
 def test_4_a_checkpoint_without_progress_still_guards_the_run(finished_run, hard_plan):
     (latest_checkpoint(finished_run) / "progress.json").unlink()
     with pytest.raises(FileExistsError, match="already holds a run"):

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from leacl.plan import instantiate
-from leacl.teachers import Teacher, make
+from leacl.teachers import StateError, Teacher, make
 from leacl.train.episode_env import START_TRIES, EpisodeSpec
 from leacl.train.stages import GoalEncoder, Stage
 
@@ -303,11 +303,23 @@ class Curriculum:
         return {f"stage_{k}": np.array(list(buf)) for k, buf in enumerate(self.buffers)}
 
     def load_state_dict(self, state: dict[str, Any], buffers: dict[str, np.ndarray]) -> None:
+        """Restore a checkpoint's curriculum; `StateError` naming the subtask when a teacher's
+        saved state does not fit this plan (its subtasks, parameters or ladders changed)."""
+        if len(state["teachers"]) != len(self.teachers):
+            raise StateError(f"the checkpoint has {len(state['teachers'])} subtasks, the plan "
+                             f"{len(self.teachers)}: the plan changed after the checkpoint; "
+                             "restore its plan.yaml or start a new run")
         self.stage = int(state["stage"])
         self.rng.bit_generator.state = state["rng"]
-        for teacher, saved in zip(self.teachers, state["teachers"], strict=True):
+        for stage, teacher, saved in zip(self.stages, self.teachers, state["teachers"],
+                                         strict=True):
             if teacher is not None and saved is not None:
-                teacher.load_state_dict(saved)
+                try:
+                    teacher.load_state_dict(saved)
+                except StateError as exc:
+                    raise StateError(f"subtask {stage.name!r}: {exc}; the plan changed after "
+                                     "the checkpoint: restore its plan.yaml or start a new "
+                                     "run") from exc
                 # Episodes in flight when the checkpoint was written never report back.
                 for task_id in teacher.pending():
                     teacher.cancel(task_id)

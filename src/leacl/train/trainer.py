@@ -104,6 +104,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     if ckpt is not None:
         state, buffers, progress_state = read_checkpoint(ckpt)
         curriculum.load_state_dict(state, buffers)
+        if config != TrainConfig.load(run_dir / "config.yaml"):  # written once it resumes
+            config.save(run_dir / "config.yaml")
         stage_start = int(progress_state["stage_start"])
         takes_over = progress_state.get("takes_over")
         history_file = run_dir / "history.json"
@@ -170,7 +172,8 @@ def resume(run_dir: Path, *, steps: int | None = None, console: Console | None =
 
 def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[TrainConfig, Path]:
     """The settings and checkpoint to resume ``run_dir`` from (``out`` set to ``run_dir``,
-    ``steps`` extended when asked; ``config.yaml`` rewritten only when either changed)."""
+    ``steps`` extended when asked; `train` rewrites ``config.yaml`` once the checkpoint is
+    restored, and only when either changed)."""
     skipped: list[str] = []
     ckpt = latest_checkpoint(run_dir, skipped)
     if ckpt is None:
@@ -196,8 +199,6 @@ def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[Trai
     elif finished:
         raise ValueError(f"the run in {run_dir} is finished ({done:,} env steps); pass "
                          f"--steps N (> {done:,}) to extend it")
-    if config != saved:
-        config.save(run_dir / "config.yaml")
     return config, ckpt
 
 
