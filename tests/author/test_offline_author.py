@@ -100,6 +100,15 @@ def _with_goal(tmp_path: Path, goal: str) -> Path:
     return path
 
 
+def test_a_site_to_aim_at_is_not_where_the_fingers_go(tmp_path):
+    """The plate's `center_region` is where a held object is aimed, not a grasp site: moving
+    the plate grasps the plate itself."""
+    plan = author_offline("put the plate on the microwave",
+                          _with_goal(tmp_path, "(On plate_1 microwave_1_top_side)"))
+    grasp = next(s for s in plan.subtasks if s.name == "grasp_plate")
+    assert grasp.spec.goal.startswith("(Grasp plate_1 ")
+
+
 def test_a_goal_literal_without_an_operator_is_named_with_what_to_do(tmp_path):
     path = _with_goal(tmp_path, "(Contact plate_1)")
     with pytest.raises(OfflineAuthorError, match=re.escape("(Contact plate_1)")) as err:

@@ -63,13 +63,14 @@ class SceneNames:
     fixtures: dict[str, str]
     regions: dict[str, str]  # full region name -> target
     sites: dict[str, str]  # virtual site full name -> owning fixture or object
+    grip_sites: frozenset[str]  # the sites fingers go to (handles, knobs, grasp regions)
 
     @classmethod
     def of(cls, problem: Problem) -> SceneNames:
         fixtures = {d.name: d.category for d in problem.fixtures}
         objects = {d.name: d.category for d in problem.objects}
-        sites = {
-            f"{name}_{site.name}": name
+        specs = {
+            f"{name}_{site.name}": (name, site)
             for name, category in (*fixtures.items(), *objects.items())
             for site in virtual_sites_for(category)
         }
@@ -77,7 +78,8 @@ class SceneNames:
             objects=objects,
             fixtures=fixtures,
             regions={r.full_name: r.target for r in problem.regions},
-            sites=sites,
+            sites={full: owner for full, (owner, _) in specs.items()},
+            grip_sites=frozenset(full for full, (_, site) in specs.items() if site.grip),
         )
 
     def articulation_of(self, name: str) -> str | None:

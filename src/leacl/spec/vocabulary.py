@@ -342,6 +342,7 @@ class VirtualSite:
     body: str
     pos: tuple[float, float, float]
     half_size: tuple[float, float, float]
+    grip: bool = True  # fingers go here (a handle, knob or grasp region); False: a place to aim at
 
 
 def _cabinet_handles(category: str) -> tuple[VirtualSite, ...]:
@@ -373,7 +374,8 @@ VIRTUAL_SITES: tuple[VirtualSite, ...] = (
     # 0.55 cm above the origin, its rim reaches 5.5 cm out). LIBERO's `On(x, plate)` wants x's
     # origin within 3 cm of the plate's in xy; `Align`/`Proximity` to `plate_1` count anywhere
     # over the plate, to this site only over its middle.
-    VirtualSite("plate", "center_region", "main", (0.0, 0.0, 0.01), (0.015, 0.015, 0.01)),
+    VirtualSite("plate", "center_region", "main", (0.0, 0.0, 0.01), (0.015, 0.015, 0.01),
+                grip=False),
 )
 """Extra named sites per fixture category (see `VirtualSite`)."""
 
