@@ -14,31 +14,29 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and bottom handle (m)
+    doc: how close the gripper must get to the bottom handle (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the bottom handle (m)
+    doc: how far from the bottom handle the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.05
     r: 0.75
-  - d: 0.02
+  - d: 0.03
     r: 1.0
 - name: grasp_bottom_handle
   text: Grasp wooden_cabinet_1_bottom_handle with the gripper.
@@ -46,7 +44,7 @@ subtasks:
   init:
   - (Reach robot0_gripper wooden_cabinet_1_bottom_handle ?r)
   start: previous
-  horizon: 100
+  horizon: 80
   params:
   - name: a
     low: 0.1
@@ -55,44 +53,40 @@ subtasks:
     sets: goal
     doc: required gripper closure on the bottom handle (fraction, 1 = real grasp)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the bottom handle (m)
+    doc: how far from the bottom handle the gripper may start (m)
   ladder:
-  - a: 0.1
-    r: 0.03
-  - a: 0.25
-    r: 0.05
+  - a: 0.2
+    r: 0.02
   - a: 0.4
-    r: 0.1
-  - a: 0.55
-    r: 0.2
-  - a: 0.7
-    r: 0.35
-  - a: 0.85
-    r: 0.6
+    r: 0.025
+  - a: 0.6
+    r: 0.03
+  - a: 0.8
+    r: 0.04
   - a: 1.0
-    r: 1.0
+    r: 0.05
 - name: pull_bottom_drawer_open
-  text: Pull the bottom drawer open so that wooden_cabinet_1_bottom_region is open.
+  text: Pull the bottom drawer of wooden_cabinet_1 open so that wooden_cabinet_1_bottom_region is open.
   goal: (Open wooden_cabinet_1_bottom_region ?f)
   init: []
   start: previous
-  horizon: 200
+  horizon: 160
   params:
   - name: f
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: fraction of the way from closed to LIBERO's open threshold the bottom drawer must reach (fraction)
+    doc: how far the bottom drawer must be pulled toward LIBERO's open threshold (fraction)
   ladder:
   - f: 0.1
-  - f: 0.2
-  - f: 0.35
-  - f: 0.5
-  - f: 0.65
-  - f: 0.8
+  - f: 0.25
+  - f: 0.4
+  - f: 0.55
+  - f: 0.7
+  - f: 0.85
   - f: 1.0

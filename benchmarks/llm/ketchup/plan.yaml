@@ -16,29 +16,27 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and ketchup grasp region (m)
+    doc: how close the gripper must get to the ketchup's grasp region (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the ketchup grasp region (m)
+    doc: how far from the ketchup's grasp region the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.04
     r: 0.75
   - d: 0.02
     r: 1.0
@@ -48,42 +46,38 @@ subtasks:
   init:
   - (Reach robot0_gripper ketchup_1_grasp_region ?r)
   start: previous
-  horizon: 100
+  horizon: 80
   params:
   - name: a
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: required gripper closure on the ketchup grasp region (fraction, 1 = real grasp)
+    doc: required gripper closure on the ketchup's grasp region (fraction, 1 = real grasp)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the ketchup grasp region (m)
+    doc: how far from the ketchup's grasp region the gripper may start (m)
   ladder:
-  - a: 0.1
-    r: 0.03
-  - a: 0.25
-    r: 0.05
+  - a: 0.2
+    r: 0.02
   - a: 0.4
-    r: 0.1
-  - a: 0.55
-    r: 0.2
-  - a: 0.7
-    r: 0.35
-  - a: 0.85
-    r: 0.6
+    r: 0.025
+  - a: 0.6
+    r: 0.03
+  - a: 0.8
+    r: 0.04
   - a: 1.0
-    r: 1.0
+    r: 0.05
 - name: lift_ketchup
   text: Lift ketchup_1 off living_room_table.
   goal: (Lift ketchup_1 living_room_table ?h)
   init:
   - (Grasp ketchup_1_grasp_region)
   start: previous
-  horizon: 100
+  horizon: 80
   hold: 10
   params:
   - name: h
@@ -91,7 +85,7 @@ subtasks:
     high: 0.15
     easy: low
     sets: goal
-    doc: height of the ketchup bottle's bottom above the table top (m)
+    doc: height of the ketchup's bottom above the table top (m)
   ladder:
   - h: 0.0
   - h: 0.02
@@ -100,73 +94,89 @@ subtasks:
   - h: 0.08
   - h: 0.1
 - name: carry_ketchup_over_basket
-  text: Carry ketchup_1 until it is held just above basket_1_contain_region.
+  text: Carry ketchup_1 until it is held above basket_1_contain_region.
   goal: "(And\n  (Align ketchup_1 basket_1_contain_region ?d)\n  (Proximity ketchup_1 basket_1_contain_region\
     \ ?z))"
   init:
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
-  horizon: 200
+  horizon: 160
   params:
   - name: d
     low: 0.01
-    high: 0.2
-    easy: high
-    sets: goal
-    doc: xy tolerance of the held ketchup from the basket's contain region (m)
-  - name: z
-    low: 0.08
     high: 0.3
     easy: high
     sets: goal
-    doc: 3-D distance tolerance of the held ketchup from the basket's contain region (m)
+    doc: xy tolerance of the held ketchup from the basket's inside (m)
+  - name: z
+    low: 0.1
+    high: 0.5
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held ketchup from the basket's inside (m)
   - name: r
-    low: 0.2
+    low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the held ketchup from the basket's contain region (m)
+    doc: how far from the basket's inside the held ketchup may start (m)
   ladder:
-  - d: 0.12
+  - d: 0.2
     r: 0.2
-    z: 0.25
-  - d: 0.1
-    r: 0.25
-    z: 0.22
-  - d: 0.08
+    z: 0.35
+  - d: 0.15
     r: 0.3
-    z: 0.19
-  - d: 0.06
+    z: 0.3
+  - d: 0.1
     r: 0.4
-    z: 0.16
-  - d: 0.04
+    z: 0.25
+  - d: 0.07
     r: 0.55
-    z: 0.13
-  - d: 0.02
+    z: 0.2
+  - d: 0.04
     r: 0.75
-    z: 0.1
-  - d: 0.01
+    z: 0.17
+  - d: 0.02
     r: 1.0
-    z: 0.08
-- name: release_ketchup_in_basket
-  text: Let go of ketchup_1 so that it ends inside basket_1_contain_region.
-  goal: (PlaceIn ketchup_1 basket_1_contain_region)
+    z: 0.15
+- name: lower_ketchup_into_basket
+  text: Lower ketchup_1 into basket_1_contain_region while still holding it.
+  goal: (Proximity ketchup_1 basket_1_contain_region ?z)
   init:
-  - (Align ketchup_1 basket_1_contain_region)
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
-  horizon: 80
+  horizon: 100
   params:
+  - name: z
+    low: 0.01
+    high: 0.1
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held ketchup from the basket's inside (m)
   - name: r
-    low: 0.15
-    high: 0.3
+    low: 0.05
+    high: 0.2
     easy: low
     sets: init
-    doc: maximum start distance of the held ketchup from the basket's contain region (m)
+    doc: how far from the basket's inside the held ketchup may start (m)
   ladder:
+  - r: 0.07
+    z: 0.05
+  - r: 0.08
+    z: 0.04
+  - r: 0.1
+    z: 0.03
+  - r: 0.12
+    z: 0.02
+  - r: 0.14
+    z: 0.015
   - r: 0.15
-  - r: 0.18
-  - r: 0.21
-  - r: 0.24
-  - r: 0.27
-  - r: 0.3
+    z: 0.01
+- name: release_ketchup
+  text: Open the gripper so that ketchup_1 stays inside basket_1_contain_region.
+  goal: (PlaceIn ketchup_1 basket_1_contain_region)
+  init: []
+  start: previous
+  horizon: 60
+  params: []
+  ladder: []

@@ -16,67 +16,63 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and stove knob (m)
+    doc: how close the gripper must get to the stove knob (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the stove knob (m)
+    doc: how far from the stove knob the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.04
     r: 0.75
   - d: 0.02
     r: 1.0
 - name: turn_on_stove
-  text: Turn the knob so that flat_stove_1 is turned on.
+  text: Turn the knob of flat_stove_1 so that flat_stove_1 is turned on.
   goal: (TurnOn flat_stove_1 ?f)
   init:
   - (Reach robot0_gripper flat_stove_1_knob_region ?r)
   start: previous
-  horizon: 150
+  horizon: 120
   params:
   - name: f
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: fraction of the way from off to LIBERO's turn-on threshold the knob must turn (fraction)
+    doc: how far the stove knob must turn toward LIBERO's turn-on threshold (fraction)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the stove knob (m)
+    doc: how far from the stove knob the gripper may start (m)
   ladder:
   - f: 0.1
-    r: 0.03
+    r: 0.02
   - f: 0.25
-    r: 0.05
+    r: 0.025
   - f: 0.4
-    r: 0.1
-  - f: 0.55
-    r: 0.2
-  - f: 0.7
-    r: 0.35
-  - f: 0.85
-    r: 0.6
+    r: 0.03
+  - f: 0.6
+    r: 0.035
+  - f: 0.8
+    r: 0.04
   - f: 1.0
-    r: 1.0
+    r: 0.05
 - name: reach_moka_handle
   text: Move the gripper close to moka_pot_1_handle_region.
   goal: (Reach robot0_gripper moka_pot_1_handle_region ?d)
@@ -84,32 +80,30 @@ subtasks:
   - (TurnOn flat_stove_1)
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
-  horizon: 120
+  horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and moka pot handle (m)
+    doc: how close the gripper must get to the moka pot's handle (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the moka pot handle (m)
+    doc: how far from the moka pot's handle the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.04
     r: 0.75
   - d: 0.02
     r: 1.0
@@ -120,35 +114,31 @@ subtasks:
   - (TurnOn flat_stove_1)
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
-  horizon: 100
+  horizon: 80
   params:
   - name: a
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: required gripper closure on the moka pot handle (fraction, 1 = real grasp)
+    doc: required gripper closure on the moka pot's handle (fraction, 1 = real grasp)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the moka pot handle (m)
+    doc: how far from the moka pot's handle the gripper may start (m)
   ladder:
-  - a: 0.1
-    r: 0.03
-  - a: 0.25
-    r: 0.05
+  - a: 0.2
+    r: 0.02
   - a: 0.4
-    r: 0.1
-  - a: 0.55
-    r: 0.2
-  - a: 0.7
-    r: 0.35
-  - a: 0.85
-    r: 0.6
+    r: 0.025
+  - a: 0.6
+    r: 0.03
+  - a: 0.8
+    r: 0.04
   - a: 1.0
-    r: 1.0
+    r: 0.05
 - name: lift_moka_pot
   text: Lift moka_pot_1 off kitchen_table.
   goal: (Lift moka_pot_1 kitchen_table ?h)
@@ -156,101 +146,118 @@ subtasks:
   - (TurnOn flat_stove_1)
   - (Grasp moka_pot_1_handle_region)
   start: previous
-  horizon: 100
+  horizon: 80
   hold: 10
   params:
   - name: h
     low: 0.0
-    high: 0.12
+    high: 0.15
     easy: low
     sets: goal
     doc: height of the moka pot's bottom above the table top (m)
   ladder:
   - h: 0.0
-  - h: 0.015
-  - h: 0.03
-  - h: 0.045
+  - h: 0.02
+  - h: 0.04
   - h: 0.06
   - h: 0.08
+  - h: 0.1
 - name: carry_moka_over_stove
-  text: Carry moka_pot_1 until it is held just above flat_stove_1_cook_region.
+  text: Carry moka_pot_1 until it is held above flat_stove_1_cook_region.
   goal: "(And\n  (Align moka_pot_1 flat_stove_1_cook_region ?d)\n  (Proximity moka_pot_1 flat_stove_1_cook_region\
     \ ?z))"
   init:
   - (TurnOn flat_stove_1)
   - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
-  horizon: 200
+  horizon: 160
   params:
   - name: d
     low: 0.01
-    high: 0.2
+    high: 0.3
     easy: high
     sets: goal
     doc: xy tolerance of the held moka pot from the stove's cook region (m)
   - name: z
     low: 0.1
-    high: 0.3
+    high: 0.5
     easy: high
     sets: goal
-    doc: 3-D distance tolerance of the held moka pot from the stove's cook region (m)
+    doc: 3-D tolerance of the held moka pot from the stove's cook region (m)
   - name: r
-    low: 0.15
+    low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the held moka pot from the stove's cook region (m)
+    doc: how far from the stove's cook region the held moka pot may start (m)
   ladder:
-  - d: 0.12
-    r: 0.15
-    z: 0.25
-  - d: 0.1
+  - d: 0.2
     r: 0.2
-    z: 0.22
-  - d: 0.08
+    z: 0.35
+  - d: 0.15
     r: 0.3
-    z: 0.19
-  - d: 0.06
+    z: 0.3
+  - d: 0.1
     r: 0.4
-    z: 0.16
-  - d: 0.04
+    z: 0.25
+  - d: 0.07
     r: 0.55
-    z: 0.13
-  - d: 0.02
+    z: 0.2
+  - d: 0.04
     r: 0.75
-    z: 0.11
-  - d: 0.01
+    z: 0.17
+  - d: 0.02
     r: 1.0
-    z: 0.1
-- name: lower_moka_onto_stove
-  text: Lower moka_pot_1 until it rests on flat_stove_1_cook_region.
-  goal: (On moka_pot_1 flat_stove_1_cook_region)
+    z: 0.15
+- name: lower_moka_to_stove
+  text: Lower moka_pot_1 until it is just above flat_stove_1_cook_region.
+  goal: "(And\n  (Align moka_pot_1 flat_stove_1_cook_region ?d)\n  (Proximity moka_pot_1 flat_stove_1_cook_region\
+    \ ?z))"
   init:
   - (TurnOn flat_stove_1)
-  - (Align moka_pot_1 flat_stove_1_cook_region)
   - (Proximity moka_pot_1 flat_stove_1_cook_region ?r)
   start: previous
   horizon: 100
   params:
-  - name: r
-    low: 0.03
+  - name: d
+    low: 0.01
     high: 0.15
+    easy: high
+    sets: goal
+    doc: xy tolerance of the held moka pot from the stove's cook region (m)
+  - name: z
+    low: 0.02
+    high: 0.2
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held moka pot from the stove's cook region (m)
+  - name: r
+    low: 0.06
+    high: 0.2
     easy: low
     sets: init
-    doc: maximum start distance of the held moka pot from the stove's cook region (m)
+    doc: how far from the stove's cook region the held moka pot may start (m)
   ladder:
-  - r: 0.03
-  - r: 0.05
-  - r: 0.07
-  - r: 0.09
-  - r: 0.12
-  - r: 0.15
-- name: release_moka_pot
-  text: Open the gripper and let go of moka_pot_1 so it stays on flat_stove_1_cook_region.
+  - d: 0.1
+    r: 0.08
+    z: 0.12
+  - d: 0.08
+    r: 0.1
+    z: 0.1
+  - d: 0.06
+    r: 0.11
+    z: 0.08
+  - d: 0.04
+    r: 0.13
+    z: 0.06
+  - d: 0.02
+    r: 0.15
+    z: 0.04
+- name: release_moka_on_stove
+  text: Open the gripper so that moka_pot_1 rests on flat_stove_1_cook_region.
   goal: "(And\n  (TurnOn flat_stove_1)\n  (On moka_pot_1 flat_stove_1_cook_region)\n  (Not (Contact moka_pot_1)))"
   init:
   - (TurnOn flat_stove_1)
-  - (On moka_pot_1 flat_stove_1_cook_region)
   start: previous
   horizon: 60
   params: []

@@ -7,8 +7,8 @@ target:
 grasp: pinch
 control: top-down
 subtasks:
-- name: reach_bowl
-  text: Move the gripper close to white_bowl_1 on microwave_1_top_side.
+- name: reach_white_bowl
+  text: Move the gripper close to white_bowl_1 on top of microwave_1.
   goal: (Reach robot0_gripper white_bowl_1 ?d)
   init:
   - (Reach robot0_gripper white_bowl_1 ?r)
@@ -16,39 +16,37 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and white bowl (m)
+    doc: how close the gripper must get to the white bowl (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the white bowl (m)
+    doc: how far from the white bowl the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.04
     r: 0.75
   - d: 0.02
     r: 1.0
-- name: grasp_bowl
+- name: grasp_white_bowl
   text: Grasp white_bowl_1 with the gripper.
   goal: (Grasp white_bowl_1 ?a)
   init:
   - (Reach robot0_gripper white_bowl_1 ?r)
   start: previous
-  horizon: 100
+  horizon: 80
   params:
   - name: a
     low: 0.1
@@ -57,33 +55,29 @@ subtasks:
     sets: goal
     doc: required gripper closure on the white bowl (fraction, 1 = real grasp)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the white bowl (m)
+    doc: how far from the white bowl the gripper may start (m)
   ladder:
-  - a: 0.1
-    r: 0.03
-  - a: 0.25
-    r: 0.05
+  - a: 0.2
+    r: 0.02
   - a: 0.4
-    r: 0.1
-  - a: 0.55
-    r: 0.2
-  - a: 0.7
-    r: 0.35
-  - a: 0.85
-    r: 0.6
+    r: 0.025
+  - a: 0.6
+    r: 0.03
+  - a: 0.8
+    r: 0.04
   - a: 1.0
-    r: 1.0
-- name: lift_bowl
+    r: 0.05
+- name: lift_white_bowl
   text: Lift white_bowl_1 off microwave_1_top_side.
   goal: (Lift white_bowl_1 microwave_1_top_side ?h)
   init:
   - (Grasp white_bowl_1)
   start: previous
-  horizon: 100
+  horizon: 80
   hold: 10
   params:
   - name: h
@@ -100,80 +94,111 @@ subtasks:
   - h: 0.04
   - h: 0.05
 - name: carry_bowl_over_plate
-  text: Carry white_bowl_1 until it is held just above plate_1.
-  goal: (And (Align white_bowl_1 plate_1 ?d) (Proximity white_bowl_1 plate_1 ?z))
+  text: Carry white_bowl_1 until it is held above plate_1_center_region.
+  goal: "(And\n  (Align white_bowl_1 plate_1_center_region ?d)\n  (Proximity white_bowl_1 plate_1_center_region\
+    \ ?z))"
   init:
-  - (Proximity white_bowl_1 plate_1 ?r)
+  - (Proximity white_bowl_1 plate_1_center_region ?r)
   start: previous
-  horizon: 200
+  horizon: 160
   params:
   - name: d
+    low: 0.01
+    high: 0.3
+    easy: high
+    sets: goal
+    doc: xy tolerance of the held bowl from the plate centre (m)
+  - name: z
+    low: 0.1
+    high: 0.5
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held bowl from the plate centre (m)
+  - name: r
+    low: 0.05
+    high: 1.0
+    easy: low
+    sets: init
+    doc: how far from the plate centre the held bowl may start (m)
+  ladder:
+  - d: 0.2
+    r: 0.2
+    z: 0.35
+  - d: 0.15
+    r: 0.3
+    z: 0.3
+  - d: 0.1
+    r: 0.4
+    z: 0.25
+  - d: 0.07
+    r: 0.55
+    z: 0.2
+  - d: 0.04
+    r: 0.75
+    z: 0.17
+  - d: 0.02
+    r: 1.0
+    z: 0.15
+- name: lower_bowl_to_plate
+  text: Lower white_bowl_1 until it is just above plate_1.
+  goal: "(And\n  (Align white_bowl_1 plate_1_center_region ?d)\n  (Proximity white_bowl_1 plate_1_center_region\
+    \ ?z))"
+  init:
+  - (Proximity white_bowl_1 plate_1_center_region ?r)
+  start: previous
+  horizon: 100
+  params:
+  - name: d
+    low: 0.01
+    high: 0.15
+    easy: high
+    sets: goal
+    doc: xy tolerance of the held bowl from the plate centre (m)
+  - name: z
     low: 0.02
     high: 0.2
     easy: high
     sets: goal
-    doc: xy tolerance of the held bowl from the plate (m)
-  - name: z
-    low: 0.1
-    high: 0.3
-    easy: high
-    sets: goal
-    doc: 3-D distance tolerance of the held bowl from the plate (m)
+    doc: 3-D tolerance of the held bowl from the plate centre (m)
   - name: r
-    low: 0.1
-    high: 1.0
+    low: 0.04
+    high: 0.2
     easy: low
     sets: init
-    doc: maximum start distance of the held bowl from the plate (m)
+    doc: how far from the plate centre the held bowl may start (m)
   ladder:
-  - d: 0.12
-    r: 0.15
-    z: 0.25
   - d: 0.1
-    r: 0.2
-    z: 0.22
-  - d: 0.08
-    r: 0.3
-    z: 0.2
-  - d: 0.06
-    r: 0.4
-    z: 0.17
-  - d: 0.04
-    r: 0.55
-    z: 0.14
-  - d: 0.03
-    r: 0.75
+    r: 0.06
     z: 0.12
-  - d: 0.02
-    r: 1.0
+  - d: 0.08
+    r: 0.08
     z: 0.1
-- name: lower_bowl_onto_plate
-  text: Lower white_bowl_1 until it rests on plate_1.
-  goal: (On white_bowl_1 plate_1)
-  init:
-  - (Proximity white_bowl_1 plate_1 ?r)
-  start: previous
-  horizon: 100
-  params:
-  - name: r
-    low: 0.03
-    high: 0.15
-    easy: low
-    sets: init
-    doc: maximum start distance of the held bowl from the plate (m)
-  ladder:
-  - r: 0.03
-  - r: 0.05
-  - r: 0.07
-  - r: 0.09
-  - r: 0.12
-  - r: 0.15
-- name: release_bowl
-  text: Open the gripper and let go of white_bowl_1 so it stays on plate_1.
+  - d: 0.06
+    r: 0.1
+    z: 0.08
+  - d: 0.04
+    r: 0.12
+    z: 0.06
+  - d: 0.02
+    r: 0.15
+    z: 0.04
+- name: release_bowl_on_plate
+  text: Open the gripper so that white_bowl_1 rests on plate_1.
   goal: (And (On white_bowl_1 plate_1) (Not (Contact white_bowl_1)))
   init:
-  - (On white_bowl_1 plate_1)
+  - (Proximity white_bowl_1 plate_1_center_region ?r)
   start: previous
   horizon: 60
-  params: []
-  ladder: []
+  params:
+  - name: r
+    low: 0.02
+    high: 0.06
+    easy: low
+    sets: init
+    doc: how far from the plate centre the held bowl may start before release (m)
+  ladder:
+  - r: 0.02
+  - r: 0.025
+  - r: 0.03
+  - r: 0.035
+  - r: 0.04

@@ -16,29 +16,27 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.02
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and mug handle (m)
+    doc: how close the gripper must get to the mug's handle (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the mug handle (m)
+    doc: how far from the mug's handle the gripper may start (m)
   ladder:
-  - d: 0.08
-    r: 0.1
-  - d: 0.06
-    r: 0.15
-  - d: 0.05
+  - d: 0.2
     r: 0.25
-  - d: 0.04
+  - d: 0.15
+    r: 0.3
+  - d: 0.1
     r: 0.4
-  - d: 0.03
+  - d: 0.07
     r: 0.55
-  - d: 0.025
+  - d: 0.04
     r: 0.75
   - d: 0.02
     r: 1.0
@@ -48,182 +46,188 @@ subtasks:
   init:
   - (Reach robot0_gripper white_yellow_mug_1_handle_region ?r)
   start: previous
-  horizon: 100
+  horizon: 80
   params:
   - name: a
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: required gripper closure on the mug handle (fraction, 1 = real grasp)
+    doc: required gripper closure on the mug's handle (fraction, 1 = real grasp)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the mug handle (m)
+    doc: how far from the mug's handle the gripper may start (m)
   ladder:
-  - a: 0.1
-    r: 0.03
-  - a: 0.25
-    r: 0.05
+  - a: 0.2
+    r: 0.02
   - a: 0.4
-    r: 0.1
-  - a: 0.55
-    r: 0.2
-  - a: 0.7
-    r: 0.35
-  - a: 0.85
-    r: 0.6
+    r: 0.025
+  - a: 0.6
+    r: 0.03
+  - a: 0.8
+    r: 0.04
   - a: 1.0
-    r: 1.0
+    r: 0.05
 - name: lift_mug
   text: Lift white_yellow_mug_1 off kitchen_table.
   goal: (Lift white_yellow_mug_1 kitchen_table ?h)
   init:
   - (Grasp white_yellow_mug_1_handle_region)
   start: previous
-  horizon: 100
+  horizon: 80
   hold: 10
   params:
   - name: h
     low: 0.0
-    high: 0.12
+    high: 0.15
     easy: low
     sets: goal
     doc: height of the mug's bottom above the table top (m)
   ladder:
   - h: 0.0
-  - h: 0.015
-  - h: 0.03
-  - h: 0.045
+  - h: 0.02
+  - h: 0.04
   - h: 0.06
   - h: 0.08
-- name: carry_mug_into_microwave
-  text: Carry white_yellow_mug_1 into microwave_1_heating_region while holding it.
-  goal: (Proximity white_yellow_mug_1 microwave_1_heating_region ?d)
+  - h: 0.1
+- name: carry_mug_to_microwave
+  text: Carry white_yellow_mug_1 until it is held close in front of microwave_1_heating_region.
+  goal: (Proximity white_yellow_mug_1 microwave_1_heating_region ?z)
   init:
-  - (Open microwave_1)
   - (Proximity white_yellow_mug_1 microwave_1_heating_region ?r)
   start: previous
-  horizon: 200
+  horizon: 160
   params:
-  - name: d
-    low: 0.0
-    high: 0.2
+  - name: z
+    low: 0.1
+    high: 0.5
     easy: high
     sets: goal
-    doc: 3-D distance tolerance of the held mug from the microwave's heating region (m)
+    doc: 3-D tolerance of the held mug from the microwave's heating region (m)
   - name: r
-    low: 0.15
+    low: 0.25
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the held mug from the microwave's heating region (m)
+    doc: how far from the microwave's heating region the held mug may start (m)
   ladder:
-  - d: 0.15
-    r: 0.2
-  - d: 0.12
-    r: 0.25
-  - d: 0.09
-    r: 0.3
-  - d: 0.06
-    r: 0.4
-  - d: 0.04
-    r: 0.55
-  - d: 0.02
-    r: 0.75
-  - d: 0.0
-    r: 1.0
+  - r: 0.3
+    z: 0.35
+  - r: 0.4
+    z: 0.3
+  - r: 0.5
+    z: 0.25
+  - r: 0.65
+    z: 0.2
+  - r: 0.8
+    z: 0.17
+  - r: 1.0
+    z: 0.15
+- name: insert_mug_into_microwave
+  text: Move the held white_yellow_mug_1 into microwave_1_heating_region.
+  goal: (Proximity white_yellow_mug_1 microwave_1_heating_region ?z)
+  init: []
+  start: previous
+  horizon: 120
+  params:
+  - name: z
+    low: 0.01
+    high: 0.15
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held mug from the microwave's heating region (m)
+  ladder:
+  - z: 0.12
+  - z: 0.09
+  - z: 0.06
+  - z: 0.04
+  - z: 0.025
+  - z: 0.01
 - name: release_mug_in_microwave
-  text: Let go of white_yellow_mug_1 so that it stays inside microwave_1_heating_region.
+  text: Open the gripper so that white_yellow_mug_1 stays inside microwave_1_heating_region.
   goal: (PlaceIn white_yellow_mug_1 microwave_1_heating_region)
-  init:
-  - (Open microwave_1)
+  init: []
   start: previous
   horizon: 60
   params: []
   ladder: []
-- name: retract_gripper_from_microwave
+- name: retreat_gripper_from_microwave
   text: Move the gripper out of microwave_1_heating_region.
   goal: "(And\n  (GripperOut microwave_1_heating_region)\n  (In white_yellow_mug_1 microwave_1_heating_region))"
   init:
-  - (Open microwave_1)
   - (In white_yellow_mug_1 microwave_1_heating_region)
   start: previous
-  horizon: 80
+  horizon: 60
   params: []
   ladder: []
 - name: reach_microwave_door
   text: Move the gripper close to microwave_1_handle_region.
   goal: (Reach robot0_gripper microwave_1_handle_region ?d)
   init:
-  - (Open microwave_1)
   - (In white_yellow_mug_1 microwave_1_heating_region)
   - (Reach robot0_gripper microwave_1_handle_region ?r)
   start: previous
-  horizon: 120
+  horizon: 100
   params:
   - name: d
-    low: 0.03
+    low: 0.01
     high: 0.3
     easy: high
     sets: goal
-    doc: goal distance tolerance between gripper and microwave door handle (m)
+    doc: how close the gripper must get to the microwave door handle (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the microwave door handle (m)
+    doc: how far from the microwave door handle the gripper may start (m)
   ladder:
+  - d: 0.2
+    r: 0.25
+  - d: 0.15
+    r: 0.3
   - d: 0.1
-    r: 0.12
-  - d: 0.08
-    r: 0.18
-  - d: 0.065
-    r: 0.27
-  - d: 0.05
     r: 0.4
-  - d: 0.04
+  - d: 0.07
     r: 0.55
-  - d: 0.035
+  - d: 0.05
     r: 0.75
   - d: 0.03
     r: 1.0
 - name: close_microwave
-  text: Push the door so that microwave_1 is closed.
-  goal: (And (Close microwave_1 ?f) (In white_yellow_mug_1 microwave_1_heating_region))
+  text: Push the door of microwave_1 closed so that microwave_1 is closed.
+  goal: (And (In white_yellow_mug_1 microwave_1_heating_region) (Close microwave_1 ?f))
   init:
   - (In white_yellow_mug_1 microwave_1_heating_region)
   - (Reach robot0_gripper microwave_1_handle_region ?r)
   start: previous
-  horizon: 200
+  horizon: 160
   params:
   - name: f
     low: 0.1
     high: 1.0
     easy: low
     sets: goal
-    doc: fraction of the way from the open threshold back to closed the microwave door must swing (fraction)
+    doc: how far the microwave door must swing back toward fully closed (fraction)
   - name: r
-    low: 0.03
-    high: 1.0
+    low: 0.02
+    high: 0.05
     easy: low
     sets: init
-    doc: maximum start distance of the gripper from the microwave door handle (m)
+    doc: how far from the microwave door handle the gripper may start (m)
   ladder:
   - f: 0.1
-    r: 0.03
+    r: 0.02
   - f: 0.25
-    r: 0.05
+    r: 0.025
   - f: 0.4
-    r: 0.1
-  - f: 0.55
-    r: 0.2
-  - f: 0.7
-    r: 0.35
-  - f: 0.85
-    r: 0.6
+    r: 0.03
+  - f: 0.6
+    r: 0.035
+  - f: 0.8
+    r: 0.04
   - f: 1.0
-    r: 1.0
+    r: 0.05
