@@ -43,6 +43,10 @@ class SubtaskSpec(_Strict):
         default=1, ge=1, le=1_000, description="policy steps in a row the goal must hold for "
         "the subtask to succeed (1: the step it first holds, LIBERO's rule; more: a success "
         "that lasts, e.g. an object that stays in the hand; docs/plans.md, 'Lasting success')")
+    budget: float = Field(
+        default=1.0, gt=0, le=100, description="the subtask's weight when the training steps "
+        "left are shared among the subtasks left: a stage may train for weight / (sum of the "
+        "weights left) of them before its budget ends it (docs/training.md, 'Stage budgets')")
     params: list[ParamSpec] = Field(default_factory=list)
     ladder: list[dict[str, float]] = Field(
         default_factory=list, description="parameter vectors ordered easiest to the target")

@@ -120,7 +120,7 @@ class CurriculumCallback(BaseCallback):
         cur, cfg = self.curriculum, self.config
         in_stage = self.num_timesteps - self.stage_start
         stages_left = cur.stages_left()
-        budget = (cfg.steps - self.stage_start) / stages_left
+        budget = (cfg.steps - self.stage_start) * cur.budget_share()
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
             rate = stage_success(self.model.policy, self._pool, self._env_args, cur, cur.stage,

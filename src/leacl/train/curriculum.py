@@ -273,9 +273,19 @@ class Curriculum:
     def stages_left(self) -> int:
         """Stages still to run, the current one included (what the rest of the budget is
         split over)."""
+        return len(self._stages_left())
+
+    def budget_share(self) -> float:
+        """The current stage's share of the training steps left: its `budget` weight over
+        the weights of the stages left, itself included."""
+        weights = [self.stages[k].budget for k in self._stages_left()]
+        return weights[0] / sum(weights)
+
+    def _stages_left(self) -> list[int]:
+        """Indices of the stages still to run, the current one first."""
         if self.revisiting:
-            return 1 + len(self.revisit_candidates())
-        return len(self.stages) - self.stage
+            return [self.stage, *self.revisit_candidates()]
+        return list(range(self.stage, len(self.stages)))
 
     # --- logging and state --------------------------------------------------------------
 

@@ -35,6 +35,11 @@ class Stage:
         """Steps in a row the goal must hold for the stage to succeed."""
         return self.subtask.spec.hold
 
+    @property
+    def budget(self) -> float:
+        """The stage's weight in sharing the training steps left among the stages left."""
+        return self.subtask.spec.budget
+
 
 def stages_for(plan: Plan, method: str) -> list[Stage]:
     """leacl: the plan's subtasks with teachers; no-acl and league: the same at target
