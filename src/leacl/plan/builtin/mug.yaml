@@ -22,6 +22,7 @@ subtasks:
   - (Reach robot0_gripper white_yellow_mug_1_handle_region ?r)
   start: reset
   horizon: 80
+  budget: 2  # run 1: the reach into the handle's 2 cm box was cut by an equal share (286k of 2M)
   params:
   - {name: d, low: 0.0, high: 0.1, easy: high, sets: goal, doc: reach tolerance (m)}
   - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance (m)}
@@ -39,6 +40,7 @@ subtasks:
   start: previous
   horizon: 60
   hold: 5  # longer than a pinch's first-step flicker, shorter than pressing against a stop (docs/plans.md, "Lasting success")
+  budget: 2  # run 1: cut by an equal share at 20% training success
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
