@@ -82,7 +82,7 @@ subtasks:
   - {h: 0.02}
 - name: carry_bowl
   text: carry the bowl over the plate
-  goal: (And (Align white_bowl_1 plate_1 ?d) (Proximity white_bowl_1 plate_1 ?z))
+  goal: (And (Align white_bowl_1 plate_1_center_region ?d) (Proximity white_bowl_1 plate_1 ?z))
   init:
   - (Grasp white_bowl_1)
   start: previous
@@ -93,8 +93,8 @@ subtasks:
     high: 0.25
     easy: high
     sets: goal
-    doc: xy tolerance around the plate (m; over the plate always counts); the lifted bowl
-      starts 0.2-0.35 m from it
+    doc: xy tolerance around the plate's middle (m; over its middle 3 x 3 cm always
+      counts); the lifted bowl starts 0.2-0.35 m from it
   - name: z
     low: 0.1
     high: 0.5
@@ -106,10 +106,10 @@ subtasks:
   - {d: 0.2, z: 0.5}
   - {d: 0.12, z: 0.45}
   - {d: 0.06, z: 0.4}
-  - {d: 0.03, z: 0.4}
+  - {d: 0.04, z: 0.4}
 - name: lower_bowl
   text: lower the bowl onto the middle of the plate
-  goal: (Proximity white_bowl_1 plate_1 ?z)
+  goal: (Proximity white_bowl_1 plate_1_center_region ?z)
   init:
   - (Lift white_bowl_1 plate_1 0.15)  # held high: carry_bowl's end states already are
   start: previous
@@ -120,10 +120,10 @@ subtasks:
     high: 0.35
     easy: high
     sets: goal
-    doc: the bowl's origin (its base) ends within this distance of the plate's centre (m);
-      carry_bowl ends about 0.3 m above it, and at 0.05 the bowl hangs just above the
-      plate's middle, where letting go puts it on the plate (On wants its centre within
-      3 cm of the plate's)
+    doc: the bowl's origin (its base) ends within this distance of the plate's middle (m;
+      the site's centre is 1 cm above the plate's origin); carry_bowl ends about 0.3 m
+      above it, and at 0.05 the bowl hangs just above the plate's middle, where letting go
+      puts it on the plate (On wants its centre within 3 cm of the plate's)
   ladder:
   - {z: 0.3}
   - {z: 0.2}
@@ -135,7 +135,7 @@ subtasks:
   text: put the bowl down on the plate
   goal: (On white_bowl_1 plate_1)
   init:
-  - (Proximity white_bowl_1 plate_1 ?r)
+  - (Proximity white_bowl_1 plate_1_center_region ?r)
   start: previous
   horizon: 50
   params:
@@ -144,7 +144,7 @@ subtasks:
     high: 0.1
     easy: low
     sets: init
-    doc: start with the bowl in hand within this distance of the plate's centre (m;
+    doc: start with the bowl in hand within this distance of the plate's middle (m;
       lower_bowl ends within 0.05)
   ladder:
   - {r: 0.03}
