@@ -238,8 +238,7 @@ class _Decomposer:
 
     def _grip_place(self, obj: str) -> str:
         """Where the fingers go on ``obj``: its grasp or handle site when it has one."""
-        sites = [s for s, owner in self.names.sites.items()
-                 if owner == obj and s in self.names.grip_sites]
+        sites = self.names.grip_sites_of(obj)
         return sites[0] if sites else obj
 
     def _inside_fixture(self, relation: str, dest: str) -> bool:
@@ -269,8 +268,7 @@ class _Decomposer:
         """The site to reach before moving ``target``'s joint: the handle of that drawer or
         door, the knob; the fixture itself when it has no named site."""
         owner = self.names.articulation_of(target) or target
-        sites = [s for s, o in self.names.sites.items()
-                 if o == owner and s in self.names.grip_sites]
+        sites = self.names.grip_sites_of(owner)
         if target in self.names.regions:
             part = target[len(owner) + 1:].removesuffix("_region")
             same_part = [s for s in sites if s[len(owner) + 1:].startswith(f"{part}_")]

@@ -82,6 +82,10 @@ class SceneNames:
             grip_sites=frozenset(full for full, (_, site) in specs.items() if site.grip),
         )
 
+    def grip_sites_of(self, owner: str) -> list[str]:
+        """The sites fingers go to on the fixture or object ``owner``, in vocabulary order."""
+        return [s for s, o in self.sites.items() if o == owner and s in self.grip_sites]
+
     def articulation_of(self, name: str) -> str | None:
         """The articulated fixture `name` refers to (itself or a region's target), or None."""
         owner = name if name in self.fixtures else self.regions.get(name)

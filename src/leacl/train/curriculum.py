@@ -27,6 +27,10 @@ UNBUILT_LIMIT = 16
 was already tried on `START_TRIES` base states; one built start proves the plan feasible)."""
 
 
+_PLAN_CHANGED = ("the plan changed after the checkpoint: restore its plan.yaml or start a new "
+                 "run")
+
+
 class UnbuildableStart(RuntimeError):
     """No start of a subtask could be built: its plan asks for a state the scene cannot hold."""
 
@@ -317,8 +321,7 @@ class Curriculum:
         saved state does not fit this plan (its subtasks, parameters or ladders changed)."""
         if len(state["teachers"]) != len(self.teachers):
             raise StateError(f"the checkpoint has {len(state['teachers'])} subtasks, the plan "
-                             f"{len(self.teachers)}: the plan changed after the checkpoint; "
-                             "restore its plan.yaml or start a new run")
+                             f"{len(self.teachers)}: {_PLAN_CHANGED}")
         self.stage = int(state["stage"])
         self.rng.bit_generator.state = state["rng"]
         for stage, teacher, saved in zip(self.stages, self.teachers, state["teachers"],
@@ -327,9 +330,7 @@ class Curriculum:
                 try:
                     teacher.load_state_dict(saved)
                 except StateError as exc:
-                    raise StateError(f"subtask {stage.name!r}: {exc}; the plan changed after "
-                                     "the checkpoint: restore its plan.yaml or start a new "
-                                     "run") from exc
+                    raise StateError(f"subtask {stage.name!r}: {exc}; {_PLAN_CHANGED}") from exc
                 # Episodes in flight when the checkpoint was written never report back.
                 for task_id in teacher.pending():
                     teacher.cancel(task_id)
