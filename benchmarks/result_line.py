@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 
@@ -11,6 +12,6 @@ def report(line: str, out: Path | None, script: str) -> None:
     ``script`` (``benchmarks/<name>.py``) with this process's arguments."""
     print(line)
     if out is not None:
-        command = " ".join(["python3", script, *sys.argv[1:]])
+        command = shlex.join(["python3", script, *sys.argv[1:]])  # quoted: copy-pastable
         with out.open("a", encoding="utf-8") as stream:
             stream.write(f"{line} — `{command}`\n")
