@@ -1,5 +1,6 @@
 """revisit_stages: after the last subtask is mastered while the chain falls short, the subtasks
-their budget ended train again from their frozen copies."""
+their budget ended, and those the chain check loses too often at, train again from their frozen
+copies."""
 
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ import pytest
 import yaml
 
 from leacl.plan import builtin_plan_for, load_plan
-from leacl.train.callbacks import CurriculumCallback
+from leacl.train import callbacks
+from leacl.train.callbacks import CurriculumCallback, revisit_threshold
+from leacl.train.chain import ChainedEpisode, conversions
 from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum, stage_ending
@@ -53,6 +56,94 @@ def test_the_stages_its_budget_ended_are_revisited_in_order_then_the_curriculum_
     assert cur.records[0].reason == "budget" and cur.records[0].revisit_reason == "mastered"
     assert stage_ending(cur.records[0].as_dict()) == "budget; revisited: mastered"
     assert stage_ending(cur.records[1].as_dict()) == "mastered"
+
+
+def test_a_mastered_stage_is_revisited_only_when_marked_weak():
+    cur = drawer_curriculum()
+    cur.advance("mastered", 0.95)
+    assert not cur.records[0].revisit_wanted
+    assert cur.revisit(0.95) is None  # nothing to go back to: the last stage trains on
+    assert cur.stage == 1 and not cur.records[1].done and not cur.revisiting
+    assert cur.revisit(0.95, weak=[0, 1]) == 0  # the last stage itself is never marked
+    assert cur.revisiting and cur.records[0].revisit_wanted and not cur.records[1].revisit_wanted
+    restored = drawer_curriculum()
+    restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
+    assert restored.records[0].revisit_wanted and restored.revisiting
+    cur.advance("budget", None)
+    assert cur.finished
+    assert stage_ending(cur.records[0].as_dict()) == "mastered; revisited: budget"
+
+
+def _chain(reached: list[int], subtasks: int = 2) -> list[ChainedEpisode]:
+    return [ChainedEpisode(r == subtasks, 100, r, [], []) for r in reached]
+
+
+def test_conversions_are_the_share_passing_of_those_reaching_each_subtask():
+    episodes = _chain([0, 1, 1, 2, 2, 2, 2, 3], subtasks=3)
+    assert conversions(episodes, 3) == [7 / 8, 5 / 7, 1 / 5]
+    assert conversions(_chain([0, 0], subtasks=3), 3) == [0.0, None, None]
+    # the target held before the last subtask's goal: a success passes every subtask
+    assert conversions([ChainedEpisode(True, 9, 1, [], [])], 2) == [1.0, 1.0]
+    assert revisit_threshold(0.9, 6) == pytest.approx(0.9826, abs=1e-4)
+    assert revisit_threshold(0.9, 1) == 0.9
+
+
+class _Recorder:
+    def __init__(self):
+        self.values: dict[str, float] = {}
+
+    def record(self, key, value):
+        self.values[key] = value
+
+
+class _ChainPool:
+    """Chain checks answer with the queued episodes."""
+
+    def __init__(self):
+        self.queue: list[list[ChainedEpisode]] = []
+
+    def chained_episodes(self, *args, **kwargs):
+        return self.queue.pop(0)
+
+
+def test_where_the_chain_check_loses_decides_the_revisits_and_their_higher_bar(monkeypatch):
+    """Drawer, 2 subtasks, both mastered: a chain that fails only at the last subtask revisits
+    nothing; one that loses episodes at the first revisits it, and the revisit ends only at
+    0.9 ** (1 / 2) held out (then the chain check) rather than at 0.9."""
+    config = TrainConfig(plan="drawer", out="x", freeze_subtasks=True, revisit_stages=True,
+                         confirm_episodes=0)
+    cur = drawer_curriculum()
+    cur.teachers = [None, None]  # at the target from the start: every check counts
+    pool = _ChainPool()
+    callback = CurriculumCallback(config, cur, type("V", (), {"requeue": lambda self: None})(),
+                                  None, None, pool, 0, [{}])
+    recorder = _Recorder()
+    callback.model = type("Model", (), {"policy": tiny_policy(0), "logger": recorder})()
+    held_out = [0.0]
+    monkeypatch.setattr(callbacks, "stage_success", lambda *args: held_out[0])
+    step = [0]
+
+    def check(rate: float) -> None:
+        step[0] += config.eval_every
+        callback.num_timesteps = step[0]
+        held_out[0] = rate
+        callback._maybe_advance()
+
+    check(0.95)
+    assert cur.stage == 1  # the first stage is mastered, no chain check before the last
+    pool.queue.append(_chain([1] * 10))  # every episode passes the first, none the second
+    check(0.95)
+    assert cur.stage == 1 and not cur.revisiting and not pool.queue
+    assert recorder.values["eval/chain_passed/" + cur.stages[0].name] == 1.0
+    pool.queue.append(_chain([0] + [1] * 9))
+    check(0.95)
+    assert cur.revisiting and cur.stage == 0 and callback.takes_over == 0
+    assert set(callback.frozen) == {0, 1}  # the last subtask froze; 0's copy will take over
+    check(0.93)  # above 0.9, below the revisit's bar
+    assert cur.revisiting and cur.stage == 0 and not pool.queue
+    pool.queue.append(_chain([2] * config.chain_episodes))
+    check(0.96)
+    assert cur.finished and cur.records[0].revisit_reason == "mastered"
 
 
 def test_revisits_need_frozen_subtasks():

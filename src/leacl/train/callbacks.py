@@ -25,6 +25,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan
+from leacl.train.chain import ChainedEpisode, conversions
 from leacl.train.checkpoint import save_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
@@ -46,6 +47,14 @@ def stage_success(policy: Predictor, pool: EpisodePool, env_args: EnvArgs,
         if success and end_state is not None:
             curriculum.add_start_state(k, end_state)
     return sum(success for success, _ in results) / episodes
+
+
+def revisit_threshold(success_threshold: float, subtasks: int) -> float:
+    """The held-out success a revisited subtask must reach to end as mastered, and the share of
+    the chained episodes reaching a subtask that must pass it for it not to be revisited: the
+    rate at which a chain of ``subtasks`` subtasks, each passing that often, succeeds at
+    ``success_threshold`` (docs/training.md, "Revisits")."""
+    return success_threshold ** (1.0 / subtasks)
 
 
 class CurriculumCallback(BaseCallback):
@@ -72,6 +81,8 @@ class CurriculumCallback(BaseCallback):
         self.stage_start = stage_start
         self.history = history
         self._last_eval = -config.eval_every
+        self._chain_episodes: list[ChainedEpisode] = []
+        """The last chain check's episodes (where the chain loses, for revisits)."""
         self.done = False
         self._t0 = time.perf_counter()
         self._steps0 = 0
@@ -121,12 +132,14 @@ class CurriculumCallback(BaseCallback):
         in_stage = self.num_timesteps - self.stage_start
         stages_left = cur.stages_left()
         budget = (cfg.steps - self.stage_start) * cur.budget_share()
+        threshold = (revisit_threshold(cfg.success_threshold, len(cur.stages))
+                     if cur.revisiting else cfg.success_threshold)
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
             rate = stage_success(self.model.policy, self._pool, self._env_args, cur, cur.stage,
                                  cfg.eval_episodes, cfg.seed + 10_000 + self.num_timesteps)
             self.logger.record(f"eval/{cur.current.name}_success", rate)
-            if rate >= cfg.success_threshold and cfg.confirm_episodes:
+            if rate >= threshold and cfg.confirm_episodes:
                 more = stage_success(self.model.policy, self._pool, self._env_args, cur,
                                      cur.stage,
                                      cfg.confirm_episodes,
@@ -134,12 +147,11 @@ class CurriculumCallback(BaseCallback):
                 rate = ((rate * cfg.eval_episodes + more * cfg.confirm_episodes)
                         / (cfg.eval_episodes + cfg.confirm_episodes))
                 self.logger.record(f"eval/{cur.current.name}_confirmed", rate)
-            if rate >= cfg.success_threshold:
+            if rate >= threshold:
                 if self._chain_works(stages_left):
                     self._advance("mastered", rate)
                     return
-                if cfg.revisit_stages and not cur.revisiting and cur.revisit_candidates():
-                    self._revisit(rate)
+                if cfg.revisit_stages and not cur.revisiting and self._revisit(rate):
                     return
         if in_stage >= budget and stages_left > 1:
             self._advance("budget", None)
@@ -155,9 +167,15 @@ class CurriculumCallback(BaseCallback):
             self.acting_policy(), self._chain_args, self.config.chain_episodes,
             self.config.seed + 20_000 + self.num_timesteps, exact_starts=False,
             recover_after=self.config.chain_recover_after)
+        self._chain_episodes = episodes
         rate = sum(e.success for e in episodes) / self.config.chain_episodes
         self.logger.record("eval/chained_success", rate)
         self.history[-1]["eval/chained_success"] = rate
+        stages = self.curriculum.stages
+        for stage, passed in zip(stages, conversions(episodes, len(stages)), strict=True):
+            if passed is not None:
+                self.logger.record(f"eval/chain_passed/{stage.name}", passed)
+                self.history[-1][f"eval/chain_passed/{stage.name}"] = passed
         return rate >= self.config.success_threshold
 
     def acting_policy(self) -> SubtaskPolicies:
@@ -173,13 +191,23 @@ class CurriculumCallback(BaseCallback):
             self.takes_over = self.curriculum.stage
         self._next_stage()
 
-    def _revisit(self, rate: float) -> None:
-        """The last subtask is mastered but the chain falls short: freeze it and train the
-        earliest subtask its budget ended again, from its frozen copy (docs/training.md,
-        "Revisits")."""
-        self.frozen[self.curriculum.stage] = frozen_copy(self.model.policy)
-        self.takes_over = self.curriculum.revisit(rate)
+    def _revisit(self, rate: float) -> bool:
+        """The last subtask is mastered but the chain falls short: mark for a revisit the
+        subtasks before it that the chain check passed less often than `revisit_threshold`
+        (or never reached), beside those their budget ended; if there is any, freeze the last
+        subtask and train the earliest again, from its frozen copy (docs/training.md,
+        "Revisits"). Whether a revisit began."""
+        cur = self.curriculum
+        bar = revisit_threshold(self.config.success_threshold, len(cur.stages))
+        passed = conversions(self._chain_episodes, len(cur.stages))[:-1]
+        last = cur.stage
+        stage = cur.revisit(rate, [k for k, p in enumerate(passed) if p is None or p < bar])
+        if stage is None:
+            return False
+        self.frozen[last] = frozen_copy(self.model.policy)
+        self.takes_over = stage
         self._next_stage()
+        return True
 
     def _next_stage(self) -> None:
         self.stage_start = self.num_timesteps

@@ -121,6 +121,18 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
     return ChainedEpisode(False, t, furthest, switches, frames, recoveries)
 
 
+def conversions(episodes: Sequence[ChainedEpisode], subtasks: int) -> list[float | None]:
+    """Per subtask k, the share of the chained episodes that reached k (passed the subtasks
+    before it) that also passed k; None where none reached k. A successful episode counts as
+    passing every subtask (the target may hold before the last subtask's own goal)."""
+    furthest = [subtasks if e.success else e.reached for e in episodes]
+    out: list[float | None] = []
+    for k in range(subtasks):
+        reached = sum(f >= k for f in furthest)
+        out.append(sum(f > k for f in furthest) / reached if reached else None)
+    return out
+
+
 class ChainedEvaluator:
     """One environment set up for a plan's chained episodes: the target's goal as its success
     test, every stage's compiled goal and target encoding, LIBERO's initial states.

@@ -8,6 +8,7 @@ the start-state buffers and this object's own RNG.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -66,6 +67,9 @@ class StageRecord:
     `Curriculum.revisit`)."""
     revisit_reason: str = ""
     """How the revisit ended: "mastered" or "budget" ("" while it runs)."""
+    revisit_wanted: bool = False
+    """Whether the stage is to be taken up again once the last stage is done: its budget ended
+    it, or the chain check lost too many of the episodes that reached it (`Curriculum.revisit`)."""
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "steps": self.steps, "episodes": self.episodes,
@@ -73,7 +77,8 @@ class StageRecord:
                 "eval_success": self.eval_success, "recent": list(self.recent),
                 "unbuilt": self.unbuilt, "constructed": self.constructed,
                 "recent_constructed": list(self.recent_constructed),
-                "revisit_from": self.revisit_from, "revisit_reason": self.revisit_reason}
+                "revisit_from": self.revisit_from, "revisit_reason": self.revisit_reason,
+                "revisit_wanted": self.revisit_wanted}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StageRecord:
@@ -81,7 +86,8 @@ class StageRecord:
                   data["reason"], data["eval_success"], unbuilt=int(data.get("unbuilt", 0)),
                   constructed=int(data.get("constructed", 0)),
                   revisit_from=data.get("revisit_from"),
-                  revisit_reason=str(data.get("revisit_reason", "")))
+                  revisit_reason=str(data.get("revisit_reason", "")),
+                  revisit_wanted=bool(data.get("revisit_wanted", data["reason"] == "budget")))
         rec.recent.extend(data["recent"])
         rec.recent_constructed.extend(data.get("recent_constructed", []))
         return rec
@@ -100,8 +106,8 @@ class Curriculum:
     """Produces the next episode for the current stage and consumes finished ones.
 
     Stages run in order; with revisits (`revisit`), once the last stage is done the stages
-    its budget ended are taken up again, earliest first, and the curriculum is finished after
-    the last of them."""
+    its budget ended, and those the chain loses too often at, are taken up again, earliest
+    first, and the curriculum is finished after the last of them."""
 
     def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
                  seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0,
@@ -244,6 +250,7 @@ class Curriculum:
             self._next_revisit()
             return
         rec.done, rec.reason, rec.eval_success = True, reason, eval_success
+        rec.revisit_wanted = reason == "budget"
         self.stage += 1
 
     @property
@@ -252,16 +259,22 @@ class Curriculum:
         return not self.finished and self.records[-1].done
 
     def revisit_candidates(self) -> list[int]:
-        """Stages before the last that their budget ended and that were not revisited yet."""
+        """Stages before the last that are to be taken up again and were not yet."""
         return [k for k, rec in enumerate(self.records[:-1])
-                if rec.done and rec.reason == "budget" and rec.revisit_from is None]
+                if rec.done and rec.revisit_wanted and rec.revisit_from is None]
 
-    def revisit(self, eval_success: float | None) -> int:
-        """End the last stage as mastered and take up the first revisit candidate again;
-        returns its index."""
-        if self.stage != len(self.stages) - 1 or not self.revisit_candidates():
-            raise RuntimeError("revisit needs the last stage running and a stage its budget "
-                               "ended")
+    def revisit(self, eval_success: float | None, weak: Collection[int] = ()) -> int | None:
+        """With the last stage running: mark the stages before it in ``weak`` (where the chain
+        fails too often) to be taken up again, beside those their budget ended; when there is
+        any, end the last stage as mastered, take up the earliest and return its index, else
+        change nothing and return None."""
+        if self.stage != len(self.stages) - 1:
+            raise RuntimeError("revisit needs the last stage running")
+        for k in weak:
+            if k < self.stage:
+                self.records[k].revisit_wanted = True
+        if not self.revisit_candidates():
+            return None
         self.advance("mastered", eval_success)  # finishes: the last stage was the current one
         self._next_revisit()
         return self.stage
