@@ -38,6 +38,7 @@ subtasks:
   - (Reach robot0_gripper moka_pot_1_handle_region ?r)
   start: previous
   horizon: 80
+  budget: 2  # task 5's run 1 cut the reach into its mug's handle by an equal share (mug_proof_run1.md)
   params:
   - {name: d, low: 0.0, high: 0.1, easy: high, sets: goal, doc: "reach tolerance around the handle (m; 0 = inside its box)"}
   - {name: r, low: 0.05, high: 1.0, easy: low, sets: init, doc: start distance from the handle (m)}
@@ -56,6 +57,7 @@ subtasks:
   start: previous
   horizon: 60
   hold: 10  # the pinch must last 0.5 s: one that flickers true while the fingers close does not count
+  budget: 2  # as the reach: task 5's grasp of its handle was cut by an equal share
   params:
   - {name: a, low: 0.5, high: 1.0, easy: low, sets: goal, doc: gripper closure (1 = both pads touch)}
   ladder:
