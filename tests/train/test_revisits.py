@@ -1,6 +1,6 @@
 """revisit_stages: after the last subtask is mastered while the chain falls short, the subtasks
 their budget ended, and those the chain check loses too often at, train again from their frozen
-copies."""
+copies, then the last subtask once more."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def drawer_curriculum() -> Curriculum:
                       replay_fraction=0.0, start_buffer=4)
 
 
-def test_the_stages_its_budget_ended_are_revisited_in_order_then_the_curriculum_ends():
+def test_the_stages_its_budget_ended_are_revisited_in_order_then_the_last_then_it_ends():
     cur = drawer_curriculum()
     assert cur.stages_left() == 2 and not cur.revisiting
     with pytest.raises(RuntimeError, match="revisit needs"):
@@ -44,18 +44,22 @@ def test_the_stages_its_budget_ended_are_revisited_in_order_then_the_curriculum_
     assert cur.stage == 0 and cur.revisiting and not cur.finished
     assert cur.records[1].done and cur.records[1].reason == "mastered"
     assert cur.records[0].revisit_from == 500 and not cur.records[0].done
-    assert cur.stages_left() == 1 and cur.revisit_candidates() == []
+    assert cur.stages_left() == 2 and cur.revisit_candidates() == [1]  # the last, after it
 
     restored = drawer_curriculum()
     restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
     assert restored.stage == 0 and restored.revisiting
     assert restored.records[0].revisit_from == 500
 
+    cur.records[1].steps = 700
     cur.advance("mastered", 0.9)
-    assert cur.finished and not cur.revisiting
+    assert cur.stage == 1 and cur.revisiting and cur.stages_left() == 1
+    assert cur.records[1].revisit_from == 700 and not cur.records[1].done
     assert cur.records[0].reason == "budget" and cur.records[0].revisit_reason == "mastered"
     assert stage_ending(cur.records[0].as_dict()) == "budget; revisited: mastered"
-    assert stage_ending(cur.records[1].as_dict()) == "mastered"
+    cur.advance("mastered", 0.92)
+    assert cur.finished and not cur.revisiting
+    assert stage_ending(cur.records[1].as_dict()) == "mastered; revisited: mastered"
 
 
 def test_a_mastered_stage_is_revisited_only_when_marked_weak():
@@ -64,14 +68,17 @@ def test_a_mastered_stage_is_revisited_only_when_marked_weak():
     assert not cur.records[0].revisit_wanted
     assert cur.revisit(0.95) is None  # nothing to go back to: the last stage trains on
     assert cur.stage == 1 and not cur.records[1].done and not cur.revisiting
-    assert cur.revisit(0.95, weak=[0, 1]) == 0  # the last stage itself is never marked
-    assert cur.revisiting and cur.records[0].revisit_wanted and not cur.records[1].revisit_wanted
+    assert cur.revisit(0.95, weak=[0, 1]) == 0  # the last stage is not weak: it comes last
+    assert cur.revisiting and cur.records[0].revisit_wanted and cur.revisit_candidates() == [1]
     restored = drawer_curriculum()
     restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
     assert restored.records[0].revisit_wanted and restored.revisiting
+    assert restored.revisit_candidates() == [1]
+    cur.advance("budget", None)
+    assert cur.stage == 1 and cur.revisiting
+    assert stage_ending(cur.records[0].as_dict()) == "mastered; revisited: budget"
     cur.advance("budget", None)
     assert cur.finished
-    assert stage_ending(cur.records[0].as_dict()) == "mastered; revisited: budget"
 
 
 def _chain(reached: list[int], subtasks: int = 2) -> list[ChainedEpisode]:
@@ -109,7 +116,8 @@ class _ChainPool:
 def test_where_the_chain_check_loses_decides_the_revisits_and_their_higher_bar(monkeypatch):
     """Drawer, 2 subtasks, both mastered: a chain that fails only at the last subtask revisits
     nothing; one that loses episodes at the first revisits it, and the revisit ends only at
-    0.9 ** (1 / 2) held out (then the chain check) rather than at 0.9."""
+    0.9 ** (1 / 2) held out rather than at 0.9; then the last subtask trains again and ends at
+    0.9 held out and the chain check."""
     config = TrainConfig(plan="drawer", out="x", freeze_subtasks=True, revisit_stages=True,
                          confirm_episodes=0)
     cur = drawer_curriculum()
@@ -141,9 +149,16 @@ def test_where_the_chain_check_loses_decides_the_revisits_and_their_higher_bar(m
     assert set(callback.frozen) == {0, 1}  # the last subtask froze; 0's copy will take over
     check(0.93)  # above 0.9, below the revisit's bar
     assert cur.revisiting and cur.stage == 0 and not pool.queue
+    check(0.96)  # no chain check yet: the last subtask is still to train again
+    assert cur.records[0].revisit_reason == "mastered" and not pool.queue
+    assert cur.revisiting and cur.stage == 1 and callback.takes_over == 1
+    assert set(callback.frozen) == {0, 1}  # 1's copy takes over at the next rollout
+    pool.queue.append(_chain([1] * config.chain_episodes))
+    check(0.91)  # the last subtask's own bar is 0.9; the chain check still fails
+    assert cur.revisiting and cur.stage == 1 and not pool.queue
     pool.queue.append(_chain([2] * config.chain_episodes))
-    check(0.96)
-    assert cur.finished and cur.records[0].revisit_reason == "mastered"
+    check(0.91)
+    assert cur.finished and cur.records[1].revisit_reason == "mastered"
 
 
 def test_revisits_need_frozen_subtasks():
@@ -190,18 +205,20 @@ def test_a_budget_ended_subtask_trains_again_from_its_frozen_copy(hard_then_easy
     assert first["reason"] == "budget" and second["reason"] == "mastered"
     assert first["revisit_from"] is not None and first["revisit_reason"] == "budget"
     assert first["steps"] > first["revisit_from"]  # it trained again
+    assert second["revisit_from"] is not None  # then the last subtask trained again
     stages = [h["curriculum/stage"] for h in json.loads((run / "history.json").read_text())]
-    assert 1.0 in stages and stages[-1] == 0.0  # back to the first subtask after the second
+    back = stages.index(0.0, stages.index(1.0))  # back to the first subtask after the second
+    assert stages[-1] == 1.0 and 1.0 in stages[back:]  # ... and to the second after it
     policy = load_run_policy(run)
-    assert set(policy.frozen) == {1}  # the revisited subtask acts with the live policy
+    assert set(policy.frozen) == {0}  # the subtask training again acts with the live policy
 
     progress = read_checkpoint(latest_checkpoint(run))[2]
-    assert progress["takes_over"] is None and progress["frozen"] == [1]
+    assert progress["takes_over"] is None and progress["frozen"] == [0]
     live_before = _weights(policy.live)
     resume(run, steps=1536, show_progress=False)
     after = load_run_policy(run)
-    assert set(after.frozen) == {1}
+    assert set(after.frozen) == {0}
     assert any(not np.array_equal(a, b)
                for a, b in zip(_weights(after.live), live_before, strict=True))
-    for a, b in zip(_weights(after.frozen[1]), _weights(policy.frozen[1]), strict=True):
+    for a, b in zip(_weights(after.frozen[0]), _weights(policy.frozen[0]), strict=True):
         np.testing.assert_array_equal(a, b)

@@ -36,8 +36,8 @@ def test_the_share_is_the_weight_over_the_weights_left(hard_plan):
     assert cur.budget_share() == pytest.approx(0.5)  # 1 of the 1 + 1 left
     cur.advance("budget", None)
     assert cur.budget_share() == pytest.approx(1.0)
-    cur.revisit(0.95)  # the two stages their budgets ended train again, the first first
-    assert cur.stage == 0 and cur.budget_share() == pytest.approx(2 / 3)
+    cur.revisit(0.95)  # the two stages their budgets ended train again, the first first,
+    assert cur.stage == 0 and cur.budget_share() == pytest.approx(2 / 4)  # then the last
 
 
 def test_equal_weights_share_equally_and_are_not_written(hard_plan):

@@ -132,8 +132,9 @@ class CurriculumCallback(BaseCallback):
         in_stage = self.num_timesteps - self.stage_start
         stages_left = cur.stages_left()
         budget = (cfg.steps - self.stage_start) * cur.budget_share()
+        last = cur.stage == len(cur.stages) - 1  # its own check only opens the chained check
         threshold = (revisit_threshold(cfg.success_threshold, len(cur.stages))
-                     if cur.revisiting else cfg.success_threshold)
+                     if cur.revisiting and not last else cfg.success_threshold)
         if cur.target_reached() and self.num_timesteps - self._last_eval >= cfg.eval_every:
             self._last_eval = self.num_timesteps
             rate = stage_success(self.model.policy, self._pool, self._env_args, cur, cur.stage,
@@ -195,8 +196,8 @@ class CurriculumCallback(BaseCallback):
         """The last subtask is mastered but the chain falls short: mark for a revisit the
         subtasks before it that the chain check passed less often than `revisit_threshold`
         (or never reached), beside those their budget ended; if there is any, freeze the last
-        subtask and train the earliest again, from its frozen copy (docs/training.md,
-        "Revisits"). Whether a revisit began."""
+        subtask and train the earliest again, from its frozen copy, the last subtask again
+        after them (docs/training.md, "Revisits"). Whether a revisit began."""
         cur = self.curriculum
         bar = revisit_threshold(self.config.success_threshold, len(cur.stages))
         passed = conversions(self._chain_episodes, len(cur.stages))[:-1]

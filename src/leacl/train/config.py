@@ -83,7 +83,8 @@ class TrainConfig:
     """With ``freeze_subtasks``: once the last subtask is mastered while the chain still falls
     short, train again, earliest first and with the steps left, each subtask whose stage ended
     by its budget or that the chain check passes too rarely, until it is held-out above
-    ``success_threshold ** (1 / subtasks)`` (docs/training.md, "Revisits")."""
+    ``success_threshold ** (1 / subtasks)``, then the last subtask until the chain check
+    passes (docs/training.md, "Revisits")."""
     start_buffer: int = 2_000
     """End states kept per subtask to start the next subtask from."""
     start_half_life: float = 0.0

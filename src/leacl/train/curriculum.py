@@ -107,7 +107,8 @@ class Curriculum:
 
     Stages run in order; with revisits (`revisit`), once the last stage is done the stages
     its budget ended, and those the chain loses too often at, are taken up again, earliest
-    first, and the curriculum is finished after the last of them."""
+    first, then the last stage once more (its starts are the revisited stages' end states
+    now), and the curriculum is finished after it."""
 
     def __init__(self, stages: list[Stage], *, teacher: str, teacher_hp: dict[str, Any],
                  seed: int, replay_fraction: float, start_buffer: int, shaping: float = 0.0,
@@ -255,19 +256,19 @@ class Curriculum:
 
     @property
     def revisiting(self) -> bool:
-        """Whether an earlier stage trains again after the last one was done."""
-        return not self.finished and self.records[-1].done
+        """Whether a stage trains again after the last one was done."""
+        return not self.finished and any(r.revisit_from is not None for r in self.records)
 
     def revisit_candidates(self) -> list[int]:
-        """Stages before the last that are to be taken up again and were not yet."""
-        return [k for k, rec in enumerate(self.records[:-1])
+        """Stages that are to be taken up again and were not yet, in order."""
+        return [k for k, rec in enumerate(self.records)
                 if rec.done and rec.revisit_wanted and rec.revisit_from is None]
 
     def revisit(self, eval_success: float | None, weak: Collection[int] = ()) -> int | None:
         """With the last stage running: mark the stages before it in ``weak`` (where the chain
         fails too often) to be taken up again, beside those their budget ended; when there is
-        any, end the last stage as mastered, take up the earliest and return its index, else
-        change nothing and return None."""
+        any, end the last stage as mastered and mark it to be taken up again after them, take
+        up the earliest and return its index, else change nothing and return None."""
         if self.stage != len(self.stages) - 1:
             raise RuntimeError("revisit needs the last stage running")
         for k in weak:
@@ -276,6 +277,7 @@ class Curriculum:
         if not self.revisit_candidates():
             return None
         self.advance("mastered", eval_success)  # finishes: the last stage was the current one
+        self.records[-1].revisit_wanted = True
         self._next_revisit()
         return self.stage
 
