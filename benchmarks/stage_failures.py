@@ -30,6 +30,7 @@ from leacl.sim.geometry import inside
 from leacl.sim.predicates import compile_formula, grasped_test
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
+from leacl.spec.vocabulary import EFFECTOR_NAMES
 from leacl.train.evaluate import load_run_policy
 
 
@@ -53,7 +54,8 @@ def main() -> None:
     objects = sorted(named & set(scene_env.scene.index.objects))
     held = {obj: grasped_test(sampler.resolver, sampler.resolver.place(Name(obj)))
             for obj in objects}
-    first = [a for a in next(atoms(starts.target.goal)).args if isinstance(a, Name)][:2]
+    first = [a for a in next(atoms(starts.target.goal)).args
+             if isinstance(a, Name) and a.text not in EFFECTOR_NAMES][:2]  # the hand: no box
     pair = [sampler.resolver.place(name).box for name in first]
     rng = np.random.default_rng(args.seed)
     heights: list[float] = []
