@@ -159,6 +159,24 @@ def test_literal_that_already_holds_is_left_alone(mug) -> None:
     assert built == 0
 
 
+def test_a_moving_start_keeps_its_motion_unless_a_literal_is_built(mug) -> None:
+    """A start taken as an earlier subtask left it moves on, as the next subtask finds it in a
+    chained episode; one with a literal built stands still."""
+    scene, base = mug
+    idx = scene.index
+    moving = base.copy()
+    moving[1 + idx.nq + idx.arm_dof_adr] = 0.5  # flat state: [time, qpos, qvel]
+    state.soft_reset(scene, moving)
+    before = state.get_flat_state(scene)
+    assert realize(scene, [literal("(Open microwave_1 0.5)")], np.random.default_rng(0)) == 0
+    np.testing.assert_array_equal(state.get_flat_state(scene), before)
+    np.testing.assert_array_equal(scene.data.qvel[idx.arm_dof_adr], 0.5)
+
+    state.soft_reset(scene, moving)
+    assert realize(scene, [literal("(Close microwave_1)")], np.random.default_rng(0)) == 1
+    np.testing.assert_array_equal(scene.data.qvel, 0.0)
+
+
 # --- Reach ------------------------------------------------------------------------------------
 
 REACH = "(Reach robot0_gripper wooden_cabinet_1_bottom_handle 0.05)"

@@ -89,11 +89,14 @@ class InitSampler:
         """Make every literal hold, then ``mj_forward`` and resync the controller; return how
         many literals were constructed (0: the base state already satisfied them all).
 
-        Literals that already hold are left alone. Families are constructed in a fixed order
-        (joints, Reset, On/In, Reach or a hold, GripperOut) and all literals are re-checked at
-        the end, so one that a later construction undid is reported, not silently returned. A
-        constructed hold gets its closed finger command; otherwise the base state's is kept.
-        On any
+        Literals that already hold are left alone, and when none had to be built the base
+        state keeps its velocities: a start taken from an earlier subtask's end state moves as
+        that subtask left it, as the next subtask finds it in a chained episode; a state with
+        anything built stands still (velocities, controls and applied forces zeroed).
+        Families are constructed in a fixed order (joints, Reset, On/In, Reach or a hold,
+        GripperOut) and all literals are re-checked at the end, so one that a later
+        construction undid is reported, not silently returned. A constructed hold gets its
+        closed finger command; otherwise the base state's is kept. On any
         ``ConstructionError`` the state is rolled back to the base state before re-raising.
         """
         if max_attempts < 1:
@@ -109,7 +112,8 @@ class InitSampler:
                 if not c.holds(d):
                     c.construct(rng, max_attempts)
                     built.append(c)
-            state.clear_dynamics(scene)
+            if built:  # a built state stands still; one taken as it was keeps its motion
+                state.clear_dynamics(scene)
             mujoco.mj_forward(scene.model, d)
             for c in constructors:
                 if not c.holds(d):
