@@ -96,12 +96,18 @@ class ScriptedStarts:
         """Start episode ``i``: a buffer state drawn with ``rng``, or a constructed hold on
         initial state ``i``; the goal is the subtask's at its target. Returns the first
         observation (its goal slot filled for a policy)."""
-        options: dict[str, Any] = {"goal_encoding": self.goal_encoding}
-        if self.constructed:
-            options["instance"] = replace(self.target, start="reset")
-        else:
-            options["sim_state"] = self.pool[int(rng.integers(len(self.pool)))]
-            options["instance"] = Instance(goal=self.target.goal, start="previous")
+        if not self.constructed:
+            return self.reset_from(i, self.pool[int(rng.integers(len(self.pool)))])
+        options = {"goal_encoding": self.goal_encoding,
+                   "instance": replace(self.target, start="reset")}
+        return self.scene_env.reset(seed=i, options=options)[0]
+
+    def reset_from(self, i: int, start: np.ndarray) -> np.ndarray:
+        """Start episode ``i`` from ``start`` (a kept end state, or one changed from it) as it
+        is, nothing built on it; the goal is the subtask's at its target. Returns the first
+        observation."""
+        options = {"goal_encoding": self.goal_encoding, "sim_state": start,
+                   "instance": Instance(goal=self.target.goal, start="previous")}
         return self.scene_env.reset(seed=i, options=options)[0]
 
 

@@ -17,7 +17,6 @@ import numpy as np
 from result_line import report  # benchmarks/result_line.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
-from leacl.spec.instance import Instance
 from leacl.train.evaluate import load_run_policy
 
 
@@ -33,7 +32,6 @@ def main() -> None:
     scene_env = starts.scene_env
     index = scene_env.scene.index
     velocities = slice(1 + index.nq, index.state_size)  # flat state: [time, qpos, qvel, fingers]
-    goal_only = Instance(goal=starts.target.goal, start="previous")
     rng = np.random.default_rng(args.seed)
     wins = {"kept": 0, "still": 0}
     speeds: list[float] = []
@@ -43,8 +41,7 @@ def main() -> None:
         still[velocities] = 0.0
         speeds.append(float(np.linalg.norm(kept[1 + index.nq:][index.arm_dof_adr])))
         for label, start in (("kept", kept), ("still", still)):
-            obs = scene_env.reset(seed=i, options={"goal_encoding": starts.goal_encoding,
-                                                   "sim_state": start, "instance": goal_only})[0]
+            obs = starts.reset_from(i, start)
             for _ in range(starts.stage.horizon):
                 obs, _, _, _, info = scene_env.step(policy.predict(obs, deterministic=True)[0])
                 if info["is_success"]:
