@@ -1,0 +1,88 @@
+"""Where and how a run's chained episodes fail: the subtask each failure ended on, and its state.
+
+Runs `leacl evaluate`'s chained episodes (LIBERO's initial states of the target, then seeded arm
+noise; the greedy policy, frozen subtask policies included) and, for every episode that ends
+without success (a chain ends only at success or at the plan's total horizon), reports the
+subtask it was on, how many of the horizon's steps that subtask had used, whether the object
+that subtask moves (the first object its goal names, the hand aside) was still held at the end
+(each finger pad on it, under the plan's grasp rule), and which atoms of its goal were unmet.
+Per subtask: ``failures (held at the end / not held; median steps in the subtask; the most
+common unmet atoms)``. Shows whether the chain loses its episodes by drops, by a subtask that
+stalls with the object in hand, or by slow earlier subtasks using up the horizon.
+
+    python3 benchmarks/chain_failures.py benchmarks/results/bowl_proof_run16c_run --episodes 200
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from result_line import report  # benchmarks/result_line.py
+from run_dir import load_run_or_exit  # benchmarks/run_dir.py
+
+from leacl.plan import instantiate
+from leacl.sim.predicates import grasped_test
+from leacl.sim.samplers.sampler import InitSampler
+from leacl.spec.model import Name, atoms
+from leacl.spec.vocabulary import EFFECTOR_NAMES
+from leacl.train.chain import ChainedEvaluator, greedy_policy
+from leacl.train.evaluate import load_run_policy
+from leacl.train.stages import GoalEncoder
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0, help="the starts beyond LIBERO's file")
+    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    args = parser.parse_args()
+    _, plan, stages = load_run_or_exit(args.run)
+    policy = greedy_policy(load_run_policy(args.run))
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
+    scene = evaluator.env.scene
+    resolver = InitSampler(scene).resolver
+    moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)
+                   for arg in atom.args if isinstance(arg, Name)
+                   and arg.text not in EFFECTOR_NAMES and arg.text in scene.index.objects),
+                  None) for stage in stages]
+    held = [None if obj is None else grasped_test(resolver, resolver.place(Name(obj)))
+            for obj in moved]
+    failures: list[Counter[str]] = [Counter() for _ in stages]
+    holding = [0] * len(stages)
+    used: list[list[int]] = [[] for _ in stages]
+    successes = 0
+    try:
+        for episode in evaluator.episodes(policy, args.episodes, args.seed):
+            if episode.success:
+                successes += 1
+                continue
+            k = min(episode.reached, len(stages) - 1)
+            data = evaluator.env.scene.data
+            test = held[k]
+            holding[k] += test is not None and test(data)
+            used[k].append(episode.steps - (episode.switch_steps[-1] if episode.switch_steps
+                                            else 0))
+            failures[k].update(text for text, ok in evaluator.goals[k].atoms_status(data)
+                               if not ok)
+    finally:
+        evaluator.close()
+    parts = []
+    for k, stage in enumerate(stages):
+        count = len(used[k])
+        if not count:
+            continue
+        unmet = ", ".join(f"{text} {n}" for text, n in failures[k].most_common(2))
+        parts.append(f"{stage.name} {count} ({moved[k]} held at the end {holding[k]} / not "
+                     f"{count - holding[k]}; median {int(np.median(used[k]))} steps in it; "
+                     f"unmet {unmet})")
+    report(f"- {args.run}, {args.episodes} chained episodes, seed {args.seed}, horizon "
+           f"{evaluator.horizon}: {successes} succeeded; failures by subtask: "
+           + ("; ".join(parts) or "none"), args.out, "benchmarks/chain_failures.py")
+
+
+if __name__ == "__main__":
+    main()
