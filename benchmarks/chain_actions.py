@@ -1,10 +1,12 @@
 """Chained episodes of a run's policy with greedy and with sampled actions, on the same starts.
 
 `leacl evaluate` runs the policy's mean action (greedy); training ran actions sampled from its
-Gaussian. This runs both on the evaluation's starts (LIBERO's initial states of the target,
-then seeded arm noise; episode i of either mode starts the same) and reports, per mode, the
-chained success and how often each subtask was reached: whether the greedy policy gets stuck
-where the sampled one tries again.
+Gaussian. This runs the modes of ``--modes`` on the evaluation's starts (LIBERO's initial
+states of the target, then seeded arm noise; episode i of every mode starts the same) and
+reports, per mode, the chained success and how often each subtask was reached: whether the
+greedy policy gets stuck where the sampled one tries again. Modes: ``greedy``, ``sampled``, and
+``overrun``: greedy while the current subtask has run at most its own horizon (what it trained
+for), sampled once it has run longer.
 
     python3 benchmarks/chain_actions.py benchmarks/results/bowl_proof_run8_run --episodes 50
 """
@@ -12,6 +14,7 @@ where the sampled one tries again.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +33,14 @@ def main() -> None:
     parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0, help="starts and sampled actions")
+    parser.add_argument("--modes", default="greedy,sampled",
+                        help="comma-separated: greedy, sampled, overrun")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
+    modes = args.modes.split(",")
+    if unknown := sorted(set(modes) - {"greedy", "sampled", "overrun"}):
+        sys.exit(f"error: --modes {args.modes}: unknown {', '.join(unknown)}; "
+                 "choose from greedy, sampled, overrun")
     _, plan, stages = load_run_or_exit(args.run)
     run_policy = load_run_policy(args.run)
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
@@ -40,13 +49,28 @@ def main() -> None:
     def sampled(obs: np.ndarray) -> np.ndarray:
         return run_policy.predict(obs, deterministic=False)[0]
 
+    goal_slice, horizons = evaluator.env.layout["goal"], [s.horizon for s in stages]
+    in_subtask = {"code": None, "steps": 0}  # the current subtask's code and its steps so far
+
+    def overrun(obs: np.ndarray) -> np.ndarray:
+        code = obs[goal_slice]
+        if in_subtask["code"] is None or not np.array_equal(code, in_subtask["code"]):
+            in_subtask["code"], in_subtask["steps"] = code.copy(), 0
+        in_subtask["steps"] += 1
+        k = next(i for i, c in enumerate(evaluator.codes) if np.allclose(c, code))
+        return run_policy.predict(obs, deterministic=in_subtask["steps"] <= horizons[k])[0]
+
+    policies = {"greedy": greedy_policy(run_policy), "sampled": sampled, "overrun": overrun}
+
     parts = []
     try:
         with fast_distributions():
-            for mode, policy in (("greedy", greedy_policy(run_policy)), ("sampled", sampled)):
+            for mode in modes:
+                policy = policies[mode]
                 reached = np.zeros(len(stages), dtype=np.int64)
                 successes = 0
                 for episode in evaluator.episodes(policy, args.episodes, args.seed):
+                    in_subtask["code"] = None  # the next episode starts on subtask 1
                     reached[: episode.reached] += 1
                     successes += episode.success
                 chain = ", ".join(f"{s.name} {n}" for s, n in zip(stages, reached, strict=True))
