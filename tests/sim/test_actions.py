@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from leacl.sim.actions import action_size, levelling_rotation, pose_action
+from leacl.sim.actions import WRIST_MARGIN, Wrist, action_size, levelling_rotation, pose_action
 from leacl.sim.env import LiberoEnv
 
 BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
@@ -68,3 +68,56 @@ def test_top_down_control_keeps_the_gripper_pointing_down():
             env.close()
     assert tilts["pose"] > 30.0
     assert tilts["top-down"] < 8.0
+
+
+def test_top_down_yaw_is_clipped_to_the_room_the_wrist_has():
+    level = Rotation.from_euler("x", np.pi).as_matrix()
+    action = np.array([0.0, 0.0, 0.0, 0.8, 1.0])
+    assert pose_action("top-down", action, level, (-1.0, 1.0))[5] == pytest.approx(0.8)
+    assert pose_action("top-down", action, level, (-1.0, 0.1))[5] == pytest.approx(0.2)
+    assert pose_action("top-down", -action, level, (0.0, 1.0))[5] == pytest.approx(0.0)
+
+
+class _Data:
+    def __init__(self, angle: float, axis_z: float):
+        self.qpos = np.array([angle])
+        self.xaxis = np.array([[0.0, 0.0, axis_z]])
+
+
+@pytest.mark.parametrize("axis_z", [1.0, -1.0])
+def test_wrist_yaw_room_stops_short_of_either_end_and_never_pushes_back(axis_z):
+    wrist = Wrist(joint_id=0, qpos_adr=0, low=-2.0, high=2.0)
+    low, high = wrist.yaw_room(_Data(1.0, axis_z))
+    forward = (-2.0 + WRIST_MARGIN - 1.0, 2.0 - WRIST_MARGIN - 1.0)  # joint-angle room
+    assert (low, high) == pytest.approx(forward if axis_z > 0 else (-forward[1], -forward[0]))
+    for angle in (2.0, 2.0 - WRIST_MARGIN / 2, -2.0):  # at or inside the margin of an end
+        low, high = wrist.yaw_room(_Data(angle, axis_z))
+        assert low <= 0.0 <= high
+        turn = high if (axis_z > 0) == (angle > 0) else low  # the yaw toward that end
+        assert turn == 0.0
+
+
+@pytest.mark.sim
+def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
+    """Full yaw one way for 120 steps (the controller turns ~0.06 rad a step: more than the
+    wrist's range from LIBERO's initial posture either way) reaches the end of the wrist's
+    range under pose control and stops `WRIST_MARGIN` short of it under top-down."""
+    margins = {}
+    for control, yaw_at in (("top-down", 3), ("pose", 5)):
+        env = LiberoEnv(BOWL, horizon=500, control=control)
+        try:
+            wrist = Wrist.of(env.scene.model, env.scene.index.arm_joint_names[-1])
+            closest = np.inf
+            for sign in (1.0, -1.0):
+                env.reset(seed=0)
+                action = np.zeros(action_size(control))
+                action[yaw_at] = sign
+                for _ in range(120):
+                    env.step(action)
+                    angle = env.scene.data.qpos[wrist.qpos_adr]
+                    closest = min(closest, angle - wrist.low, wrist.high - angle)
+            margins[control] = closest
+        finally:
+            env.close()
+    assert margins["pose"] < 0.02
+    assert margins["top-down"] == pytest.approx(WRIST_MARGIN, abs=0.03)

@@ -7,10 +7,15 @@
   gripper. Roll and pitch are not the policy's: every step the env commands the rotation that
   turns the gripper's approach axis back to pointing straight down, as at LIBERO's initial arm
   posture. A held object then cannot be tipped by the wrist, the usual action space of
-  tabletop pick-and-place learning (docs/simulator.md, "Control modes").
+  tabletop pick-and-place learning (docs/simulator.md, "Control modes"). The yaw stops
+  `WRIST_MARGIN` short of the ends of the wrist joint's range (`Wrist`): a policy whose yaw is
+  noise would otherwise turn the wrist onto its stop and leave it there.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -19,6 +24,37 @@ from leacl.sim.controller import OSC_ROT_SCALE
 CONTROLS: tuple[str, ...] = ("pose", "top-down")
 _SIZES = {"pose": 7, "top-down": 5}
 _DOWN = np.array([0.0, 0.0, -1.0])
+WRIST_MARGIN = 0.15
+"""Closest (rad) a ``top-down`` yaw command brings the wrist joint to an end of its range."""
+_NO_LIMIT = (-np.inf, np.inf)
+
+
+@dataclass(frozen=True)
+class Wrist:
+    """The arm's last joint, which a ``top-down`` yaw turns: its ids and range."""
+
+    joint_id: int
+    qpos_adr: int
+    low: float
+    high: float
+
+    @classmethod
+    def of(cls, model: Any, name: str) -> Wrist:
+        """The joint ``name`` of ``model`` (the Panda's ``robot0_joint7``)."""
+        joint = model.joint(name)
+        low, high = (float(x) for x in model.jnt_range[joint.id])
+        return cls(int(joint.id), int(model.jnt_qposadr[joint.id]), low, high)
+
+    def yaw_room(self, data: Any) -> tuple[float, float]:
+        """The world yaw (rad about +z; lowest, highest) a step may command before the joint
+        comes within `WRIST_MARGIN` of an end of its range. Never a push back inside: the
+        interval always holds 0."""
+        angle = float(data.qpos[self.qpos_adr])
+        below = min(0.0, self.low + WRIST_MARGIN - angle)  # joint-angle change allowed
+        above = max(0.0, self.high - WRIST_MARGIN - angle)
+        if data.xaxis[self.joint_id][2] >= 0.0:  # yaw about +z turns the joint forward
+            return below, above
+        return -above, -below
 
 
 def checked_control(control: str) -> str:
@@ -47,18 +83,19 @@ def levelling_rotation(eef_xmat: np.ndarray) -> np.ndarray:
     return axis / sine * angle
 
 
-def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray) -> np.ndarray:
+def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray,
+                yaw_room: tuple[float, float] = _NO_LIMIT) -> np.ndarray:
     """The 7-number OSC_POSE action that ``action`` (the policy's, under ``control``) commands
     when the end effector's site frame is ``eef_xmat``. ``top-down``: position and gripper as
     given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one step's
-    0.5 rad), yaw as given; the controller turns by the combined axis-angle, so a large tilt
-    levels over a few steps."""
+    0.5 rad), yaw as given but clipped to ``yaw_room`` (rad, `Wrist.yaw_room`); the
+    controller turns by the combined axis-angle, so a large tilt levels over a few steps."""
     if checked_control(control) == "pose":
         return action
     full = np.empty(7, dtype=np.float64)
     full[:3] = action[:3]
     level = levelling_rotation(eef_xmat)[:2] / OSC_ROT_SCALE
     full[3:5] = level / max(1.0, float(np.linalg.norm(level)))
-    full[5] = action[3]
+    full[5] = np.clip(action[3], yaw_room[0] / OSC_ROT_SCALE, yaw_room[1] / OSC_ROT_SCALE)
     full[6] = action[4]
     return full

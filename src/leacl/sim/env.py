@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from leacl.sim import register_envs, state
-from leacl.sim.actions import action_size, checked_control, pose_action
+from leacl.sim.actions import Wrist, action_size, checked_control, pose_action
 from leacl.sim.names import checked_grasp_rule
 from leacl.sim.observation import ObservationLayout, fill_observation
 from leacl.sim.scene import Scene, load_init_states
@@ -86,6 +86,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.control = checked_control(control)
         self.scene = Scene.build(bddl)
         self.scene.grasp_rule = grasp_rule
+        self._wrist = Wrist.of(self.scene.model, self.scene.index.arm_joint_names[-1])
         self.horizon = horizon
         self.render_mode = render_mode
         self._render_size = render_size
@@ -173,8 +174,10 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"{self.control!r}, got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
-        action = pose_action(self.control, action,
-                             self.scene.data.site_xmat[self.scene.index.eef_site_id])
+        data = self.scene.data
+        if self.control == "top-down":
+            action = pose_action(self.control, action, data.site_xmat[self.scene.index.eef_site_id],
+                                 self._wrist.yaw_room(data))
         warnings_before = self.scene.warning_count()
         self.scene.step(action)
         self._steps += 1
