@@ -49,15 +49,14 @@ def main() -> None:
     def sampled(obs: np.ndarray) -> np.ndarray:
         return run_policy.predict(obs, deterministic=False)[0]
 
-    goal_slice, horizons = evaluator.env.layout["goal"], [s.horizon for s in stages]
-    in_subtask = {"code": None, "steps": 0}  # the current subtask's code and its steps so far
+    horizons = [s.horizon for s in stages]
+    in_subtask = {"stage": -1, "steps": 0}  # the subtask acting now and its steps so far
 
     def overrun(obs: np.ndarray) -> np.ndarray:
-        code = obs[goal_slice]
-        if in_subtask["code"] is None or not np.array_equal(code, in_subtask["code"]):
-            in_subtask["code"], in_subtask["steps"] = code.copy(), 0
+        k = int(run_policy.stage_of(obs))
+        if k != in_subtask["stage"]:
+            in_subtask["stage"], in_subtask["steps"] = k, 0
         in_subtask["steps"] += 1
-        k = next(i for i, c in enumerate(evaluator.codes) if np.allclose(c, code))
         return run_policy.predict(obs, deterministic=in_subtask["steps"] <= horizons[k])[0]
 
     policies = {"greedy": greedy_policy(run_policy), "sampled": sampled, "overrun": overrun}
@@ -70,7 +69,7 @@ def main() -> None:
                 reached = np.zeros(len(stages), dtype=np.int64)
                 successes = 0
                 for episode in evaluator.episodes(policy, args.episodes, args.seed):
-                    in_subtask["code"] = None  # the next episode starts on subtask 1
+                    in_subtask["stage"] = -1  # the next episode starts on subtask 1 afresh
                     reached[: episode.reached] += 1
                     successes += episode.success
                 chain = ", ".join(f"{s.name} {n}" for s, n in zip(stages, reached, strict=True))

@@ -69,6 +69,7 @@ def main() -> None:
         handed.setdefault(int(run_policy.stage_of(obs)),
                           joints_at_limit(scene.model, scene.data))
         return greedy(obs)
+
     used: list[list[int]] = [[] for _ in stages]
     successes = 0
     try:
@@ -95,12 +96,13 @@ def main() -> None:
     parts = []
     for k, stage in enumerate(stages):
         count = len(used[k])
-        handover = "; ".join(
-            f"{outcome} {tally[k]['any']}/{tally[k]['chains']}{joint_names(tally[k])}"
-            for outcome, tally in at_handover.items() if tally[k]["chains"])
-        handover = f"joints at a limit when handed over: {handover}"
-        if not count and not any(tally[k]["chains"] for tally in at_handover.values()):
+        handed_over = {outcome: tally[k] for outcome, tally in at_handover.items()
+                       if tally[k]["chains"]}
+        if not (count or handed_over):  # no chain reached this subtask
             continue
+        handover = "joints at a limit when handed over: " + "; ".join(
+            f"{outcome} {n['any']}/{n['chains']}{joint_names(n)}"
+            for outcome, n in handed_over.items())
         if not count:
             parts.append(f"{stage.name} 0 ({handover})")
             continue

@@ -175,9 +175,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
         data = self.scene.data
-        if self.control == "top-down":
-            action = pose_action(self.control, action, data.site_xmat[self.scene.index.eef_site_id],
-                                 self._wrist.yaw_room(data))
+        action = pose_action(self.control, action, data.site_xmat[self.scene.index.eef_site_id],
+                             self._wrist.yaw_room(data))
         warnings_before = self.scene.warning_count()
         self.scene.step(action)
         self._steps += 1
