@@ -41,9 +41,10 @@ def main() -> None:
     if unknown := sorted(set(modes) - {"greedy", "sampled", "overrun"}):
         sys.exit(f"error: --modes {args.modes}: unknown {', '.join(unknown)}; "
                  "choose from greedy, sampled, overrun")
-    _, plan, stages = load_run_or_exit(args.run)
+    config, plan, stages = load_run_or_exit(args.run)
     run_policy = load_run_policy(args.run)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
+                                 wrist_margin=config.wrist_margin)
     set_random_seed(args.seed)
 
     def sampled(obs: np.ndarray) -> np.ndarray:

@@ -47,10 +47,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="the starts beyond LIBERO's file")
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    _, plan, stages = load_run_or_exit(args.run)
+    config, plan, stages = load_run_or_exit(args.run)
     run_policy = load_run_policy(args.run)
     greedy = greedy_policy(run_policy)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
+                                 wrist_margin=config.wrist_margin)
     scene = evaluator.env.scene
     resolver = InitSampler(scene).resolver
     moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)

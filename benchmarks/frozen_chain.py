@@ -39,7 +39,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
-    _, plan, stages = load_run_or_exit(args.run)
+    config, plan, stages = load_run_or_exit(args.run)
     names = [s.name for s in stages]
     if args.live is not None and not (args.live / "model.zip").is_file():
         sys.exit(f"error: --live {args.live}: holds no model.zip (give a checkpoint folder)")
@@ -64,7 +64,8 @@ def main() -> None:
     pool = EpisodePool(args.workers)
     try:
         for label, policy in (("one policy", live), ("frozen", mixed)):
-            episodes = pool.chained_episodes(policy, (plan, stages, encoder), args.episodes,
+            episodes = pool.chained_episodes(policy, (plan, stages, encoder, config.wrist_margin),
+                                             args.episodes,
                                              args.seed)
             reached = np.zeros(len(stages), dtype=np.int64)
             for episode in episodes:

@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from leacl.plan import instantiate, load_plan
+from leacl.plan import instantiate
 from leacl.plan.plan import Plan
 from leacl.sim.robot import ARM_JOINTS
 from leacl.spec.instance import Instance
 from leacl.teachers import StateError
-from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.checkpoint import latest_checkpoint, load_run, read_checkpoint
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
 from leacl.train.stages import GoalEncoder, Stage, stages_for
@@ -113,8 +113,8 @@ class ScriptedStarts:
 
 def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
     """The starts of ``args.stage`` in ``args.run``; exits with a message on bad input."""
-    plan = load_plan(args.run / "plan.yaml")
-    stages = stages_for(plan, "leacl")
+    config, plan = load_run(args.run)
+    stages = stages_for(plan, config.method)
     names = [s.name for s in stages]
     if args.stage not in names[1:]:
         sys.exit(f"error: --stage must name a subtask after the first; the plan has {names}")
@@ -133,7 +133,8 @@ def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
     if not pool and not args.constructed:
         sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
     stage = stages[k]
-    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim).build()
+    env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim,
+                           wrist_margin=config.wrist_margin).build()
     encoding = curriculum.encoder.encode(k, stage.subtask.target_params)
     return ScriptedStarts(plan, names, stage, instantiate(stage.subtask), ckpt,
                           int(progress["steps"]), pool, env, args.constructed, encoding,

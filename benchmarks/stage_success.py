@@ -55,7 +55,8 @@ def main() -> None:
         buffers = {key: (starts[:args.part] if args.starts == "oldest" else starts[-args.part:])
                    for key, starts in buffers.items()}
     policy = load_run_policy(args.run, ckpt)  # frozen subtask policies included
-    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim)
+    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
+                                wrist_margin=config.wrist_margin)
     pool = EpisodePool(2)
     try:
         rates = []

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from leacl.plan import load_plan
 from leacl.train.chain import ChainedEvaluator
+from leacl.train.checkpoint import load_run
 from leacl.train.episode_env import EnvArgs
 from leacl.train.ppo import load_ppo
 from leacl.train.stages import GoalEncoder, stages_for
@@ -68,10 +68,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=30)
     args = parser.parse_args()
-    plan = load_plan(RUN / "plan.yaml")
+    config, plan = load_run(RUN)
     stages = stages_for(plan, "leacl")
     model = load_ppo(RUN / "final" / "model.zip", None, "cpu")
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
+                                 wrist_margin=config.wrist_margin)
     rng = np.random.default_rng(0)
     horizon = max(s.horizon for s in stages)
     try:

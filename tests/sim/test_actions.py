@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from leacl.sim.actions import WRIST_MARGIN, Wrist, action_size, levelling_rotation, pose_action
+from leacl.sim.actions import Wrist, action_size, levelling_rotation, pose_action
 from leacl.sim.env import LiberoEnv
+from leacl.sim.robot import WRIST_MARGIN
 
 BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -86,7 +87,7 @@ class _Data:
 
 @pytest.mark.parametrize("axis_z", [1.0, -1.0])
 def test_wrist_yaw_room_stops_short_of_either_end_and_never_pushes_back(axis_z):
-    wrist = Wrist(joint_id=0, qpos_adr=0, low=-2.0, high=2.0)
+    wrist = Wrist(joint_id=0, qpos_adr=0, low=-2.0, high=2.0, margin=WRIST_MARGIN)
     low, high = wrist.yaw_room(_Data(1.0, axis_z))
     forward = (-2.0 + WRIST_MARGIN - 1.0, 2.0 - WRIST_MARGIN - 1.0)  # joint-angle room
     assert (low, high) == pytest.approx(forward if axis_z > 0 else (-forward[1], -forward[0]))
@@ -97,16 +98,37 @@ def test_wrist_yaw_room_stops_short_of_either_end_and_never_pushes_back(axis_z):
         assert turn == 0.0
 
 
+class _Model:
+    """The joint lookups `Wrist.of` makes, for one joint of range [-2, 2]."""
+
+    jnt_range = np.array([[-2.0, 2.0]])
+    jnt_qposadr = np.array([0])
+
+    def joint(self, name: str):
+        return type("Joint", (), {"id": 0})()
+
+
+def test_wrist_margin_must_leave_the_joint_a_range():
+    assert Wrist.of(_Model(), "j", 0.0).margin == 0.0
+    for margin in (-0.1, 2.0, 3.0):
+        with pytest.raises(ValueError, match="wrist_margin must be >= 0 and below half"):
+            Wrist.of(_Model(), "j", margin)
+
+
 @pytest.mark.sim
 def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
     """Full yaw one way for 120 steps (the controller turns ~0.06 rad a step: more than the
     wrist's range from LIBERO's initial posture either way) reaches the end of the wrist's
-    range under pose control and stops `WRIST_MARGIN` short of it under top-down."""
+    range under pose control and under top-down with no margin, and stops the margin short of
+    it under top-down (`WRIST_MARGIN` by default)."""
     margins = {}
-    for control, yaw_at in (("top-down", 3), ("pose", 5)):
-        env = LiberoEnv(BOWL, horizon=500, control=control)
+    for label, control, yaw_at, margin in (("top-down", "top-down", 3, WRIST_MARGIN),
+                                           ("top-down 0.4", "top-down", 3, 0.4),
+                                           ("top-down 0", "top-down", 3, 0.0),
+                                           ("pose", "pose", 5, WRIST_MARGIN)):
+        env = LiberoEnv(BOWL, horizon=500, control=control, wrist_margin=margin)
         try:
-            wrist = Wrist.of(env.scene.model, env.scene.index.arm_joint_names[-1])
+            wrist = env.wrist
             closest = np.inf
             for sign in (1.0, -1.0):
                 env.reset(seed=0)
@@ -116,8 +138,10 @@ def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
                     env.step(action)
                     angle = env.scene.data.qpos[wrist.qpos_adr]
                     closest = min(closest, angle - wrist.low, wrist.high - angle)
-            margins[control] = closest
+            margins[label] = closest
         finally:
             env.close()
     assert margins["pose"] < 0.02
+    assert margins["top-down 0"] < 0.02
     assert margins["top-down"] == pytest.approx(WRIST_MARGIN, abs=0.03)
+    assert margins["top-down 0.4"] == pytest.approx(0.4, abs=0.03)

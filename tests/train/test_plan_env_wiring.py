@@ -21,8 +21,8 @@ def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
     plan = load_plan(builtin_plan_for(BOWL))
     assert (plan.grasp_rule, plan.control) == ("pinch", "top-down")
     stages = stages_for(plan, "leacl")
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages))
-    env = EnvArgs.for_plan(plan, 10, 4).build()
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), wrist_margin=0.3)
+    env = EnvArgs.for_plan(plan, 10, 4, wrist_margin=0.3).build()
     try:
         for libero_env in (evaluator.env, env.unwrapped):
             scene = libero_env.scene
@@ -30,6 +30,7 @@ def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
             assert sampler_for(scene).resolver.grasp_rule == "pinch"
             assert libero_env.control == "top-down"
             assert libero_env.action_space.shape == (5,)
+            assert libero_env.wrist.margin == 0.3
     finally:
         evaluator.close()
         env.close()

@@ -7,9 +7,10 @@
   gripper. Roll and pitch are not the policy's: every step the env commands the rotation that
   turns the gripper's approach axis back to pointing straight down, as at LIBERO's initial arm
   posture. A held object then cannot be tipped by the wrist, the usual action space of
-  tabletop pick-and-place learning (docs/simulator.md, "Control modes"). The yaw stops
-  `WRIST_MARGIN` short of the ends of the wrist joint's range (`Wrist`): a policy whose yaw is
-  noise would otherwise turn the wrist onto its stop and leave it there.
+  tabletop pick-and-place learning (docs/simulator.md, "Control modes"). The yaw stops a
+  margin (`leacl.sim.robot.WRIST_MARGIN` unless told) short of the ends of the wrist joint's
+  range (`Wrist`): a policy whose yaw is noise would otherwise turn the wrist onto its stop and
+  leave it there.
 """
 
 from __future__ import annotations
@@ -20,38 +21,43 @@ from typing import Any
 import numpy as np
 
 from leacl.sim.controller import OSC_ROT_SCALE
+from leacl.sim.robot import WRIST_MARGIN
 
 CONTROLS: tuple[str, ...] = ("pose", "top-down")
 _SIZES = {"pose": 7, "top-down": 5}
 _DOWN = np.array([0.0, 0.0, -1.0])
-WRIST_MARGIN = 0.15
-"""Closest (rad) a ``top-down`` yaw command brings the wrist joint to an end of its range."""
 _NO_LIMIT = (-np.inf, np.inf)
 
 
 @dataclass(frozen=True)
 class Wrist:
-    """The arm's last joint, which a ``top-down`` yaw turns: its ids and range."""
+    """The arm's last joint, which a ``top-down`` yaw turns: its ids, range and the margin
+    (rad) the yaw keeps from either end of it (0: none, the yaw may turn it onto its stop)."""
 
     joint_id: int
     qpos_adr: int
     low: float
     high: float
+    margin: float
 
     @classmethod
-    def of(cls, model: Any, name: str) -> Wrist:
-        """The joint ``name`` of ``model`` (the Panda's ``robot0_joint7``)."""
+    def of(cls, model: Any, name: str, margin: float = WRIST_MARGIN) -> Wrist:
+        """The joint ``name`` of ``model`` (the Panda's ``robot0_joint7``); a ValueError when
+        ``margin`` is negative or leaves the joint no range."""
         joint = model.joint(name)
         low, high = (float(x) for x in model.jnt_range[joint.id])
-        return cls(int(joint.id), int(model.jnt_qposadr[joint.id]), low, high)
+        if not 0.0 <= margin < (high - low) / 2:
+            raise ValueError(f"wrist_margin must be >= 0 and below half the range of {name} "
+                             f"({(high - low) / 2:.2f} rad), got {margin}")
+        return cls(int(joint.id), int(model.jnt_qposadr[joint.id]), low, high, float(margin))
 
     def yaw_room(self, data: Any) -> tuple[float, float]:
         """The world yaw (rad about +z; lowest, highest) a step may command before the joint
-        comes within `WRIST_MARGIN` of an end of its range. Never a push back inside: the
-        interval always holds 0."""
+        comes within `margin` of an end of its range. Never a push back inside: the interval
+        always holds 0."""
         angle = float(data.qpos[self.qpos_adr])
-        below = min(0.0, self.low + WRIST_MARGIN - angle)  # joint-angle change allowed
-        above = max(0.0, self.high - WRIST_MARGIN - angle)
+        below = min(0.0, self.low + self.margin - angle)  # joint-angle change allowed
+        above = max(0.0, self.high - self.margin - angle)
         if data.xaxis[self.joint_id][2] >= 0.0:  # yaw about +z turns the joint forward
             return below, above
         return -above, -below

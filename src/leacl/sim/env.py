@@ -21,6 +21,7 @@ from leacl.sim import register_envs, state
 from leacl.sim.actions import Wrist, action_size, checked_control, pose_action
 from leacl.sim.names import checked_grasp_rule
 from leacl.sim.observation import ObservationLayout, fill_observation
+from leacl.sim.robot import WRIST_MARGIN
 from leacl.sim.scene import Scene, load_init_states
 from leacl.sim.shaping import GAMMA
 from leacl.spec.instance import Instance
@@ -59,6 +60,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
     :param control: what an action means: ``"pose"`` (LIBERO's 7-number OSC_POSE) or
         ``"top-down"`` (5 numbers: position, yaw, gripper; the gripper kept pointing down;
         :mod:`leacl.sim.actions`).
+    :param wrist_margin: ``top-down`` only: closest (rad) the yaw brings the wrist joint to an
+        end of its range (0: onto its stop; `leacl.sim.actions.Wrist`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -77,6 +80,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         camera: str = "agentview",
         grasp_rule: str = "contact",
         control: str = "pose",
+        wrist_margin: float = WRIST_MARGIN,
     ):
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
@@ -86,7 +90,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.control = checked_control(control)
         self.scene = Scene.build(bddl)
         self.scene.grasp_rule = grasp_rule
-        self._wrist = Wrist.of(self.scene.model, self.scene.index.arm_joint_names[-1])
+        self.wrist = Wrist.of(self.scene.model, self.scene.index.arm_joint_names[-1],
+                              wrist_margin)
+        """The joint a ``top-down`` yaw turns, and the margin kept from its stops."""
         self.horizon = horizon
         self.render_mode = render_mode
         self._render_size = render_size
@@ -176,7 +182,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"action contains NaN or inf: {action}")
         data = self.scene.data
         action = pose_action(self.control, action, data.site_xmat[self.scene.index.eef_site_id],
-                             self._wrist.yaw_room(data))
+                             self.wrist.yaw_room(data))
         warnings_before = self.scene.warning_count()
         self.scene.step(action)
         self._steps += 1

@@ -17,3 +17,6 @@ FIRST_FINGER_JOINT = "gripper0_finger_joint1"
 PANDA_INIT_QPOS = (0.0, -0.161037389, 0.0, -2.44459747, 0.0, 2.2267522, math.pi / 4)
 """LIBERO's `MountedPanda.init_qpos` (not stored in the MjModel; a built scene reads the same
 values from its robot, `SceneIndex.arm_init_qpos`): the target of Reset."""
+WRIST_MARGIN = 0.15
+"""Closest (rad) a ``top-down`` yaw brings the wrist (`ARM_JOINTS[-1]`) to an end of its range
+unless a run says otherwise (`leacl.sim.actions.Wrist`, `TrainConfig.wrist_margin`)."""

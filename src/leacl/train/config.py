@@ -10,6 +10,10 @@ from typing import Any, Literal
 import yaml
 
 from leacl.fileio import atomic_write_text, read_yaml
+from leacl.sim.robot import WRIST_MARGIN
+
+UNSAVED_WRIST_MARGIN = 0.0
+"""`TrainConfig.wrist_margin` of a run saved before the setting existed: no stop."""
 
 Method = Literal["leacl", "sparse", "no-acl", "league"]
 METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl", "league")
@@ -90,6 +94,10 @@ class TrainConfig:
     start_half_life: float = 0.0
     """Age, in end states, at which a kept end state is drawn as a start half as often as the
     newest (0: all alike; docs/training.md, "Start states")."""
+    wrist_margin: float = WRIST_MARGIN
+    """``top-down`` control: closest (rad) the policy's yaw brings the wrist joint to an end of
+    its range (0: onto its stop). A run directory whose ``config.yaml`` lacks the setting was
+    trained without a stop and loads as 0 (docs/simulator.md, "Control modes")."""
     checkpoint_every: int = 20_000
     """Env steps between checkpoints (a SIGKILL loses at most this much)."""
     device: str = "cpu"
@@ -120,6 +128,9 @@ class TrainConfig:
         if not (self.start_half_life >= 0.0 and math.isfinite(self.start_half_life)):
             raise ValueError(f"start_half_life must be a finite number >= 0, got "
                              f"{self.start_half_life}")
+        if not (self.wrist_margin >= 0.0 and math.isfinite(self.wrist_margin)):
+            raise ValueError(f"wrist_margin must be a finite number >= 0, got "
+                             f"{self.wrist_margin}")
         if not math.isfinite(self.log_std_init):
             raise ValueError(f"log_std_init must be a finite number, got {self.log_std_init}")
         if not isinstance(self.freeze_subtasks, bool):
@@ -154,7 +165,7 @@ class TrainConfig:
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"{path}: unknown config keys {sorted(unknown)}")
-        return cls(**data)
+        return cls(**{"wrist_margin": UNSAVED_WRIST_MARGIN, **data})
 
 
 _TYPES: dict[str, tuple[type, ...]] = {

@@ -77,8 +77,8 @@ def _chain_chunk(evaluator_args: bytes, policy_bytes: bytes, n: int, seed: int,
 
     key = ("chain", evaluator_args)
     if key not in _BUILT:
-        plan, stages, encoder = pickle.loads(evaluator_args)
-        _BUILT[key] = ChainedEvaluator(plan, stages, encoder)
+        plan, stages, encoder, wrist_margin = pickle.loads(evaluator_args)
+        _BUILT[key] = ChainedEvaluator(plan, stages, encoder, wrist_margin=wrist_margin)
     evaluator, act = _BUILT[key], _policy(policy_bytes)
     with fast_distributions():
         return list(evaluator.episodes(act, n, seed, exact_starts=exact_starts, only=only,
@@ -119,11 +119,12 @@ class EpisodePool:
         return self._map(len(items), lambda part: (_stage_chunk, env_args, blob,
                                                    [items[i] for i in part]))
 
-    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any], n: int,
+    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, float], n: int,
                          seed: int, *, exact_starts: bool = True,
                          recover_after: int = 0) -> list[ChainedEpisode]:
-        """The ``n`` chained episodes of ``ChainedEvaluator(*evaluator_args).episodes(...)``,
-        in episode order (no frames)."""
+        """The ``n`` chained episodes of ``ChainedEvaluator(plan, stages, encoder,
+        wrist_margin=m).episodes(...)`` for ``evaluator_args = (plan, stages, encoder, m)``, in
+        episode order (no frames)."""
         blob, args = pickle.dumps(policy), pickle.dumps(evaluator_args)
         return self._map(n, lambda part: (_chain_chunk, args, blob, n, seed, exact_starts,
                                           part, recover_after))

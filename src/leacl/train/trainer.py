@@ -112,7 +112,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
         if history_file.is_file():
             history = [h for h in json.loads(history_file.read_text())
                        if h["steps"] <= progress_state["steps"]]
-    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim)
+    env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
+                                wrist_margin=config.wrist_margin)
     venv = VecMonitor(make_vec_env(env_args, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
@@ -128,7 +129,8 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     progress = Progress(*columns, console=console, disable=not show_progress)
     pool = EpisodePool(config.eval_workers or cpu_cores())
     stages_cb = CurriculumCallback(config, curriculum, cvenv, env_args,
-                                   (plan, stages, curriculum.encoder), pool, stage_start,
+                                   (plan, stages, curriculum.encoder, config.wrist_margin),
+                                   pool, stage_start,
                                    history, frozen, takes_over)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)
     callbacks = CallbackList([stages_cb, checkpoints,
