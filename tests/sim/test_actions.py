@@ -110,6 +110,7 @@ class _Model:
 
 def test_wrist_margin_must_leave_the_joint_a_range():
     assert Wrist.of(_Model(), "j", 0.0).margin == 0.0
+    assert Wrist.of(_Model(), "j", None).yaw_room(_Data(2.0, 1.0)) == (-np.inf, np.inf)
     for margin in (-0.1, 2.0, 3.0):
         with pytest.raises(ValueError, match="wrist_margin must be >= 0 and below half"):
             Wrist.of(_Model(), "j", margin)
@@ -119,12 +120,13 @@ def test_wrist_margin_must_leave_the_joint_a_range():
 def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
     """Full yaw one way for 120 steps (the controller turns ~0.06 rad a step: more than the
     wrist's range from LIBERO's initial posture either way) reaches the end of the wrist's
-    range under pose control and under top-down with no margin, and stops the margin short of
-    it under top-down (`WRIST_MARGIN` by default)."""
+    range under pose control and under top-down with a margin of 0 or none, and stops the
+    margin short of it otherwise (`WRIST_MARGIN` by default)."""
     margins = {}
     for label, control, yaw_at, margin in (("top-down", "top-down", 3, WRIST_MARGIN),
                                            ("top-down 0.4", "top-down", 3, 0.4),
                                            ("top-down 0", "top-down", 3, 0.0),
+                                           ("top-down free", "top-down", 3, None),
                                            ("pose", "pose", 5, WRIST_MARGIN)):
         env = LiberoEnv(BOWL, horizon=500, control=control, wrist_margin=margin)
         try:
@@ -143,5 +145,6 @@ def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
             env.close()
     assert margins["pose"] < 0.02
     assert margins["top-down 0"] < 0.02
+    assert margins["top-down free"] < 0.02
     assert margins["top-down"] == pytest.approx(WRIST_MARGIN, abs=0.03)
     assert margins["top-down 0.4"] == pytest.approx(0.4, abs=0.03)

@@ -32,29 +32,33 @@ _NO_LIMIT = (-np.inf, np.inf)
 @dataclass(frozen=True)
 class Wrist:
     """The arm's last joint, which a ``top-down`` yaw turns: its ids, range and the margin
-    (rad) the yaw keeps from either end of it (0: none, the yaw may turn it onto its stop)."""
+    (rad) the yaw keeps from either end of it (0: the yaw turns it up to its stop and no
+    further; None: the yaw is never cut and may push the joint against its stop)."""
 
     joint_id: int
     qpos_adr: int
     low: float
     high: float
-    margin: float
+    margin: float | None
 
     @classmethod
-    def of(cls, model: Any, name: str, margin: float = WRIST_MARGIN) -> Wrist:
+    def of(cls, model: Any, name: str, margin: float | None = WRIST_MARGIN) -> Wrist:
         """The joint ``name`` of ``model`` (the Panda's ``robot0_joint7``); a ValueError when
         ``margin`` is negative or leaves the joint no range."""
         joint = model.joint(name)
         low, high = (float(x) for x in model.jnt_range[joint.id])
-        if not 0.0 <= margin < (high - low) / 2:
+        if margin is not None and not 0.0 <= margin < (high - low) / 2:
             raise ValueError(f"wrist_margin must be >= 0 and below half the range of {name} "
                              f"({(high - low) / 2:.2f} rad), got {margin}")
-        return cls(int(joint.id), int(model.jnt_qposadr[joint.id]), low, high, float(margin))
+        return cls(int(joint.id), int(model.jnt_qposadr[joint.id]), low, high,
+                   None if margin is None else float(margin))
 
     def yaw_room(self, data: Any) -> tuple[float, float]:
         """The world yaw (rad about +z; lowest, highest) a step may command before the joint
-        comes within `margin` of an end of its range. Never a push back inside: the interval
-        always holds 0."""
+        comes within `margin` of an end of its range (any, with no margin). Never a push back
+        inside: the interval always holds 0."""
+        if self.margin is None:
+            return _NO_LIMIT
         angle = float(data.qpos[self.qpos_adr])
         below = min(0.0, self.low + self.margin - angle)  # joint-angle change allowed
         above = max(0.0, self.high - self.margin - angle)

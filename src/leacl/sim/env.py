@@ -61,7 +61,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         ``"top-down"`` (5 numbers: position, yaw, gripper; the gripper kept pointing down;
         :mod:`leacl.sim.actions`).
     :param wrist_margin: ``top-down`` only: closest (rad) the yaw brings the wrist joint to an
-        end of its range (0: onto its stop; `leacl.sim.actions.Wrist`).
+        end of its range (0: up to its stop; None: never cut; `leacl.sim.actions.Wrist`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -80,7 +80,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         camera: str = "agentview",
         grasp_rule: str = "contact",
         control: str = "pose",
-        wrist_margin: float = WRIST_MARGIN,
+        wrist_margin: float | None = WRIST_MARGIN,
     ):
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")

@@ -64,7 +64,7 @@ class CurriculumCallback(BaseCallback):
 
     def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
                  env_args: EnvArgs,
-                 chain_args: tuple[Plan, list[Stage], Any, float],
+                 chain_args: tuple[Plan, list[Stage], Any, float | None],
                  pool: EpisodePool, stage_start: int, history: list[dict[str, Any]],
                  frozen: dict[int, Any] | None = None, takes_over: int | None = None):
         super().__init__()

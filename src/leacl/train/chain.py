@@ -144,7 +144,7 @@ class ChainedEvaluator:
     """
 
     def __init__(self, plan: Plan, stages: list[Stage], encoder: GoalEncoder, *,
-                 wrist_margin: float, render: bool = False) -> None:
+                 wrist_margin: float | None, render: bool = False) -> None:
         from leacl.sim.instances import InstanceApplier
         from leacl.train.episode_env import EnvArgs
 

@@ -12,8 +12,8 @@ import yaml
 from leacl.fileio import atomic_write_text, read_yaml
 from leacl.sim.robot import WRIST_MARGIN
 
-UNSAVED_WRIST_MARGIN = 0.0
-"""`TrainConfig.wrist_margin` of a run saved before the setting existed: no stop."""
+UNSAVED_WRIST_MARGIN = None
+"""`TrainConfig.wrist_margin` of a run saved before the setting existed: the yaw never cut."""
 
 Method = Literal["leacl", "sparse", "no-acl", "league"]
 METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl", "league")
@@ -94,10 +94,11 @@ class TrainConfig:
     start_half_life: float = 0.0
     """Age, in end states, at which a kept end state is drawn as a start half as often as the
     newest (0: all alike; docs/training.md, "Start states")."""
-    wrist_margin: float = WRIST_MARGIN
+    wrist_margin: float | None = WRIST_MARGIN
     """``top-down`` control: closest (rad) the policy's yaw brings the wrist joint to an end of
-    its range (0: onto its stop). A run directory whose ``config.yaml`` lacks the setting was
-    trained without a stop and loads as 0 (docs/simulator.md, "Control modes")."""
+    its range (0: up to its stop; null: the yaw is never cut and may push the wrist against its
+    stop). A run directory whose ``config.yaml`` lacks the setting was trained so and loads as
+    null (docs/simulator.md, "Control modes")."""
     checkpoint_every: int = 20_000
     """Env steps between checkpoints (a SIGKILL loses at most this much)."""
     device: str = "cpu"
@@ -128,8 +129,9 @@ class TrainConfig:
         if not (self.start_half_life >= 0.0 and math.isfinite(self.start_half_life)):
             raise ValueError(f"start_half_life must be a finite number >= 0, got "
                              f"{self.start_half_life}")
-        if not (self.wrist_margin >= 0.0 and math.isfinite(self.wrist_margin)):
-            raise ValueError(f"wrist_margin must be a finite number >= 0, got "
+        if self.wrist_margin is not None and not (self.wrist_margin >= 0.0
+                                                  and math.isfinite(self.wrist_margin)):
+            raise ValueError(f"wrist_margin must be a finite number >= 0 or null, got "
                              f"{self.wrist_margin}")
         if not math.isfinite(self.log_std_init):
             raise ValueError(f"log_std_init must be a finite number, got {self.log_std_init}")
@@ -171,6 +173,7 @@ class TrainConfig:
 _TYPES: dict[str, tuple[type, ...]] = {
     "int": (int,), "float": (int, float), "str": (str,), "Method": (str,),
     "dict[str, Any]": (dict,), "list[int]": (list,), "int | None": (int, type(None)),
+    "float | None": (int, float, type(None)),
 }
 
 
@@ -187,7 +190,8 @@ def _checked(name: str, value: Any) -> Any:
     accepted = _TYPES.get(kind, (object,))
     if isinstance(value, bool) or not isinstance(value, accepted):
         raise ValueError(f"setting {name} takes {kind}, got {value!r}")
-    return float(value) if kind == "float" and isinstance(value, int | float) else value
+    floats = kind in ("float", "float | None") and isinstance(value, int | float)
+    return float(value) if floats else value
 
 
 def parse_settings(items: list[str]) -> dict[str, Any]:

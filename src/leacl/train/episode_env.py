@@ -48,12 +48,12 @@ class EnvArgs:
     """The plan's (`Plan.grasp_rule`)."""
     control: str = "pose"
     """The plan's (`Plan.control`)."""
-    wrist_margin: float = WRIST_MARGIN
+    wrist_margin: float | None = WRIST_MARGIN
     """The run's (`TrainConfig.wrist_margin`)."""
 
     @classmethod
     def for_plan(cls, plan: Plan, horizon: int, goal_dim: int, *,
-                 wrist_margin: float) -> EnvArgs:
+                 wrist_margin: float | None) -> EnvArgs:
         return cls(str(plan.bddl_path), horizon, goal_dim, plan.grasp_rule, plan.control,
                    wrist_margin)
 

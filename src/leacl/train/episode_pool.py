@@ -119,7 +119,8 @@ class EpisodePool:
         return self._map(len(items), lambda part: (_stage_chunk, env_args, blob,
                                                    [items[i] for i in part]))
 
-    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, float], n: int,
+    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, float | None],
+                         n: int,
                          seed: int, *, exact_starts: bool = True,
                          recover_after: int = 0) -> list[ChainedEpisode]:
         """The ``n`` chained episodes of ``ChainedEvaluator(plan, stages, encoder,
