@@ -12,7 +12,7 @@ import yaml
 from leacl.fileio import atomic_write_text, read_yaml
 from leacl.sim.robot import WRIST_MARGIN
 
-UNSAVED_WRIST_MARGIN = None
+UNSAVED_WRIST_MARGIN: float | None = None
 """`TrainConfig.wrist_margin` of a run saved before the setting existed: the yaw never cut."""
 
 Method = Literal["leacl", "sparse", "no-acl", "league"]
@@ -167,7 +167,8 @@ class TrainConfig:
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"{path}: unknown config keys {sorted(unknown)}")
-        return cls(**{"wrist_margin": UNSAVED_WRIST_MARGIN, **data})
+        values: dict[str, Any] = {"wrist_margin": UNSAVED_WRIST_MARGIN, **data}
+        return cls(**values)
 
 
 _TYPES: dict[str, tuple[type, ...]] = {
@@ -190,8 +191,9 @@ def _checked(name: str, value: Any) -> Any:
     accepted = _TYPES.get(kind, (object,))
     if isinstance(value, bool) or not isinstance(value, accepted):
         raise ValueError(f"setting {name} takes {kind}, got {value!r}")
-    floats = kind in ("float", "float | None") and isinstance(value, int | float)
-    return float(value) if floats else value
+    if kind in ("float", "float | None") and isinstance(value, int | float):
+        return float(value)
+    return value
 
 
 def parse_settings(items: list[str]) -> dict[str, Any]:

@@ -120,8 +120,7 @@ class EpisodePool:
                                                    [items[i] for i in part]))
 
     def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, float | None],
-                         n: int,
-                         seed: int, *, exact_starts: bool = True,
+                         n: int, seed: int, *, exact_starts: bool = True,
                          recover_after: int = 0) -> list[ChainedEpisode]:
         """The ``n`` chained episodes of ``ChainedEvaluator(plan, stages, encoder,
         wrist_margin=m).episodes(...)`` for ``evaluator_args = (plan, stages, encoder, m)``, in

@@ -151,8 +151,8 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
 
 
 def _episodes(policy: SubtaskPolicies, run: tuple[Plan, list[Stage], float | None], n: int,
-              seed: int,
-              video: int, workers: int | None, recover_after: int) -> list[ChainedEpisode]:
+              seed: int, video: int, workers: int | None,
+              recover_after: int) -> list[ChainedEpisode]:
     """The chained episodes of ``run`` (its plan, stages and wrist margin): in this process
     when recording video, else in a pool."""
     plan, stages, wrist_margin = run
