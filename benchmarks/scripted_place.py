@@ -1,18 +1,19 @@
 """Can the object be put down from where a run's chain hands it over? A scripted place.
 
 Takes a run's newest checkpoint and the start-state buffer of the subtask before ``--stage``
-(the end states in which the carry succeeded at its target: what the place subtask starts
-from) and, from each of ``--episodes`` of them, runs a scripted controller instead of the
-policy for the stage's horizon: the end effector moves the object's xy onto the support's
-(proportional, full speed beyond 5 cm), and once within ``--align`` m it descends at half
-speed with the fingers closed. With ``--release H`` the fingers open once the object's bottom
-is within H m of the support's top (and stay open); without it the object is held until the
-goal holds. Success is the stage's own goal at its target (an `On` literal names the object
-and the support). Also reports the object's tilt at the start (the cosine between its z axis
-and the world's) and the gripper's (its approach axis from straight down): a hold in which the
-object hangs tilted is one the policy must correct; and how many starts have an arm joint at
-its limit (`scripted_starts.AT_LIMIT`): a stretched arm cannot move the object where it must go.
-Actions follow the plan's control mode.
+(the end states in which the carry succeeded at its target: what the place subtask starts from)
+and, from each of ``--episodes`` of them, runs a scripted controller instead of the policy for
+the stage's horizon (or ``--horizon`` steps): the end effector moves the object's xy onto the
+support's (proportional, full speed beyond 5 cm), and once within ``--align`` m it descends at
+half speed with the fingers closed. With ``--release H`` the fingers open once the object's
+bottom is within H m of the support's top (and stay open); without it the object is held until
+the goal holds. Success is the stage's own goal at its target (an `On` literal names the object
+and the support; without one, a `Proximity` literal does: a lower). Also reports the object's
+tilt at the start (the cosine between its z axis and the world's) and the gripper's (its
+approach axis from straight down): a hold in which the object hangs tilted is one the policy
+must correct; and how many starts have an arm joint at its limit (`scripted_starts.AT_LIMIT`):
+a stretched arm cannot move the object where it must go. Actions follow the plan's control
+mode.
 
     python3 benchmarks/scripted_place.py runs/bench_bowl_v4/leacl-s0 --stage place_bowl
 """
@@ -47,12 +48,17 @@ def main() -> None:
                              "above the support's top (default: never open)")
     parser.add_argument("--wait", type=int, default=0,
                         help="steps to hold still, fingers closed, before moving")
+    parser.add_argument("--horizon", type=int, default=None,
+                        help="steps per episode (default: the stage's horizon)")
     args = parser.parse_args()
     starts = scripted_starts(args)
-    on = [a for a in atoms(starts.target.goal) if a.predicate == "On"]
-    if not on:
-        sys.exit(f"error: {args.stage}'s goal has no On literal to place by")
-    obj, support = (Name(str(getattr(arg, "text", arg))) for arg in on[0].args[:2])
+    goal_atoms = list(atoms(starts.target.goal))
+    target = ([a for a in goal_atoms if a.predicate == "On"]
+              or [a for a in goal_atoms if a.predicate == "Proximity"])
+    if not target:
+        sys.exit(f"error: {args.stage}'s goal has no On or Proximity literal to place by")
+    obj, support = (Name(str(getattr(arg, "text", arg))) for arg in target[0].args[:2])
+    horizon = args.horizon or starts.stage.horizon
     scene_env = starts.scene_env
     scene = scene_env.scene
     resolver = InitSampler(scene).resolver
@@ -69,7 +75,7 @@ def main() -> None:
         wrist.append(float(np.degrees(np.arccos(np.clip(-approach[2], -1.0, 1.0)))))
         limited.append(joints_at_limit(scene.model, data))
         released = False
-        for step in range(starts.stage.horizon):
+        for step in range(horizon):
             error = support_box.position(data)[:2] - obj_box.position(data)[:2]
             gap = float(obj_box.aabb(data)[0][2] - support_box.aabb(data)[1][2])
             action = np.zeros(scene_env.action_space.shape, dtype=np.float32)
@@ -92,7 +98,8 @@ def main() -> None:
     tilt = np.array(tilts)
     at_limit = sorted({name for names in limited for name in names})
     line = (f"- {args.run.name}, {args.stage}: a scripted place ({waited}align within "
-            f"{args.align} m, lower, {mode}) reaches the goal from {placed}/{args.episodes} "
+            f"{args.align} m, lower, {mode}; {horizon} steps) reaches the goal from "
+            f"{placed}/{args.episodes} "
             f"{starts.description} ({placed / args.episodes:.0%}); object tilt cos at the start: "
             f"median {np.median(tilt):.2f}, {np.mean(tilt < 0.9):.0%} below 0.9 (median "
             f"{np.degrees(np.arccos(np.median(tilt))):.0f}°); gripper tilt from pointing down: "
