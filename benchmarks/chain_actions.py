@@ -15,36 +15,27 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from run_dir import load_run_or_exit  # benchmarks/run_dir.py
+from run_dir import add_chain_arguments, chained_run  # benchmarks/run_dir.py
 from stable_baselines3.common.utils import set_random_seed
 
-from leacl.train.chain import ChainedEvaluator, greedy_policy
-from leacl.train.evaluate import load_run_policy
+from leacl.train.chain import greedy_policy
 from leacl.train.ppo import fast_distributions
-from leacl.train.stages import GoalEncoder
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
-    parser.add_argument("--episodes", type=int, default=50)
-    parser.add_argument("--seed", type=int, default=0, help="starts and sampled actions")
+    add_chain_arguments(parser, 50, "starts and sampled actions")
     parser.add_argument("--modes", default="greedy,sampled",
                         help="comma-separated: greedy, sampled, overrun")
-    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
     args = parser.parse_args()
     modes = args.modes.split(",")
     if unknown := sorted(set(modes) - {"greedy", "sampled", "overrun"}):
         sys.exit(f"error: --modes {args.modes}: unknown {', '.join(unknown)}; "
                  "choose from greedy, sampled, overrun")
-    config, plan, stages = load_run_or_exit(args.run)
-    run_policy = load_run_policy(args.run)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                 wrist_margin=config.wrist_margin)
+    stages, run_policy, evaluator = chained_run(args.run)
     set_random_seed(args.seed)
 
     def sampled(obs: np.ndarray) -> np.ndarray:

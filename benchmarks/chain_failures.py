@@ -23,11 +23,10 @@ from __future__ import annotations
 
 import argparse
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from run_dir import load_run_or_exit  # benchmarks/run_dir.py
+from run_dir import add_chain_arguments, chained_run  # benchmarks/run_dir.py
 from scripted_starts import joints_at_limit  # benchmarks/scripted_starts.py
 
 from leacl.plan import instantiate
@@ -35,23 +34,15 @@ from leacl.sim.predicates import grasped_test
 from leacl.sim.samplers.sampler import InitSampler
 from leacl.spec.model import Name, atoms
 from leacl.spec.vocabulary import EFFECTOR_NAMES
-from leacl.train.chain import ChainedEvaluator, greedy_policy
-from leacl.train.evaluate import load_run_policy
-from leacl.train.stages import GoalEncoder
+from leacl.train.chain import greedy_policy
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
-    parser.add_argument("--episodes", type=int, default=200)
-    parser.add_argument("--seed", type=int, default=0, help="the starts beyond LIBERO's file")
-    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    add_chain_arguments(parser, 200, "the starts beyond LIBERO's file")
     args = parser.parse_args()
-    config, plan, stages = load_run_or_exit(args.run)
-    run_policy = load_run_policy(args.run)
+    stages, run_policy, evaluator = chained_run(args.run)
     greedy = greedy_policy(run_policy)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                 wrist_margin=config.wrist_margin)
     scene = evaluator.env.scene
     resolver = InitSampler(scene).resolver
     moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)

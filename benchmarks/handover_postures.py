@@ -13,31 +13,22 @@ a subtask inherits, e.g. an arm stretched straight (elbow ``robot0_joint4`` at i
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from run_dir import load_run_or_exit  # benchmarks/run_dir.py
+from run_dir import add_chain_arguments, chained_run  # benchmarks/run_dir.py
 from scripted_starts import AT_LIMIT  # benchmarks/scripted_starts.py
 
 from leacl.sim.robot import ARM_JOINTS
-from leacl.train.chain import ChainedEvaluator, greedy_policy
-from leacl.train.evaluate import load_run_policy
-from leacl.train.stages import GoalEncoder
+from leacl.train.chain import greedy_policy
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, help="a run directory (final/model.zip or checkpoints)")
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0, help="the starts beyond LIBERO's file")
-    parser.add_argument("--out", type=Path, default=None, help="append the result here (.md)")
+    add_chain_arguments(parser, 20, "the starts beyond LIBERO's file")
     args = parser.parse_args()
-    config, plan, stages = load_run_or_exit(args.run)
-    run_policy = load_run_policy(args.run)
+    stages, run_policy, evaluator = chained_run(args.run)
     greedy = greedy_policy(run_policy)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                 wrist_margin=config.wrist_margin)
     scene = evaluator.env.scene
     model, data = scene.model, scene.data
     ids = [model.joint(name).id for name in ARM_JOINTS]
