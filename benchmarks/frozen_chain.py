@@ -64,7 +64,7 @@ def main() -> None:
     pool = EpisodePool(args.workers)
     try:
         for label, policy in (("one policy", live), ("frozen", mixed)):
-            episodes = pool.chained_episodes(policy, (plan, stages, encoder, config.wrist_margin),
+            episodes = pool.chained_episodes(policy, (plan, stages, encoder, config.arm_stops),
                                              args.episodes,
                                              args.seed)
             reached = np.zeros(len(stages), dtype=np.int64)

@@ -38,6 +38,5 @@ def chained_run(run: Path) -> tuple[list[Stage], SubtaskPolicies, ChainedEvaluat
     episodes under the control it trained with (as `leacl evaluate`); exits with one line
     when it is no run directory."""
     config, plan, stages = load_run_or_exit(run)
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                 wrist_margin=config.wrist_margin)
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), stops=config.arm_stops)
     return stages, load_run_policy(run), evaluator

@@ -31,7 +31,7 @@ from result_line import report  # benchmarks/result_line.py
 from scripted_starts import scripted_starts  # benchmarks/scripted_starts.py
 
 from leacl.plan import instantiate, load_plan, resolve_plan
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import DEFAULT_STOPS
 from leacl.sim.samplers.base import ConstructionError
 from leacl.sim.scene import BENCHMARK_SCENES
 from leacl.spec import SpecError, format_formula, parse_formula
@@ -111,7 +111,7 @@ def _built_bases(args: argparse.Namespace
     k = names.index(args.stage)
     encoder = GoalEncoder(stages)
     env = EnvArgs.for_plan(plan, stages[k].horizon, encoder.dim,
-                           wrist_margin=WRIST_MARGIN).libero_env()
+                           stops=DEFAULT_STOPS).libero_env()
     assert env.init_states is not None
     pool = []
     for i in range(args.episodes):

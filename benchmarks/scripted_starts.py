@@ -134,7 +134,7 @@ def scripted_starts(args: argparse.Namespace) -> ScriptedStarts:
         sys.exit(f"error: no end states of {names[k - 1]} in {ckpt}")
     stage = stages[k]
     env = EnvArgs.for_plan(plan, stage.horizon, curriculum.encoder.dim,
-                           wrist_margin=config.wrist_margin).build()
+                           stops=config.arm_stops).build()
     encoding = curriculum.encoder.encode(k, stage.subtask.target_params)
     return ScriptedStarts(plan, names, stage, instantiate(stage.subtask), ckpt,
                           int(progress["steps"]), pool, env, args.constructed, encoding,

@@ -56,7 +56,7 @@ def main() -> None:
                    for key, starts in buffers.items()}
     policy = load_run_policy(args.run, ckpt)  # frozen subtask policies included
     env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
-                                wrist_margin=config.wrist_margin)
+                                stops=config.arm_stops)
     pool = EpisodePool(2)
     try:
         rates = []

@@ -72,7 +72,7 @@ def main() -> None:
     stages = stages_for(plan, "leacl")
     model = load_ppo(RUN / "final" / "model.zip", None, "cpu")
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                 wrist_margin=config.wrist_margin)
+                                 stops=config.arm_stops)
     rng = np.random.default_rng(0)
     horizon = max(s.horizon for s in stages)
     try:

@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from leacl.sim.actions import Wrist, action_size, levelling_rotation, pose_action
 from leacl.sim.env import LiberoEnv
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import ELBOW_MARGIN, WRIST_MARGIN, ArmStops
 
 BOWL = "libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate.bddl"
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -128,7 +128,7 @@ def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
                                            ("top-down 0", "top-down", 3, 0.0),
                                            ("top-down free", "top-down", 3, None),
                                            ("pose", "pose", 5, WRIST_MARGIN)):
-        env = LiberoEnv(BOWL, horizon=500, control=control, wrist_margin=margin)
+        env = LiberoEnv(BOWL, horizon=500, control=control, stops=ArmStops(wrist=margin))
         try:
             wrist = env.wrist
             closest = np.inf
@@ -148,3 +148,67 @@ def test_top_down_yaw_does_not_turn_the_wrist_onto_its_stop():
     assert margins["top-down free"] < 0.02
     assert margins["top-down"] == pytest.approx(WRIST_MARGIN, abs=0.03)
     assert margins["top-down 0.4"] == pytest.approx(0.4, abs=0.03)
+
+
+@pytest.mark.sim
+def test_top_down_keeps_the_elbow_bent_and_the_hand_can_always_come_back_in():
+    """The hand pushed away from the robot for 120 steps straightens the arm onto LIBERO's
+    elbow stop under pose control and under top-down without a margin; under top-down with
+    one the elbow stops `ELBOW_MARGIN` short, and pulling the hand back in bends it again."""
+    results = {}
+    for label, control, elbow_margin in (("kept", "top-down", ELBOW_MARGIN),
+                                         ("free", "top-down", None),
+                                         ("pose", "pose", ELBOW_MARGIN)):
+        env = LiberoEnv(BOWL, horizon=500, control=control, stops=ArmStops(elbow=elbow_margin))
+        try:
+            env.reset(seed=0)
+            model, data = env.scene.model, env.scene.data
+            joint = model.joint(env.scene.index.arm_joint_names[3]).id
+            angle_at = model.jnt_qposadr[joint]
+            hand = data.site_xpos[env.scene.index.eef_site_id]
+            away = hand[:2] - data.xpos[model.body("robot0_base").id][:2]
+            action = np.zeros(action_size(control))
+            action[:2] = away / np.linalg.norm(away)  # away from the robot, level
+            action[-1] = -1.0
+            straightest = -np.inf
+            for _ in range(120):
+                env.step(action)
+                straightest = max(straightest, float(data.qpos[angle_at]))
+            action[:2] = -action[:2]
+            for _ in range(20):
+                env.step(action)
+            results[label] = (straightest, float(data.qpos[angle_at]))
+        finally:
+            env.close()
+    libero_stop = -0.0698
+    assert results["pose"][0] > libero_stop - 0.05
+    assert results["free"][0] > libero_stop - 0.05
+    assert results["kept"][0] == pytest.approx(libero_stop - ELBOW_MARGIN, abs=0.03)
+    assert results["kept"][1] < results["kept"][0] - 0.5  # the hand came back in
+
+
+@pytest.mark.sim
+def test_the_panda_arm_reaches_furthest_short_of_its_elbow_stop():
+    """Why the elbow's stop moves in (docs/simulator.md, "Control modes"): the shoulder-wrist
+    distance peaks near -0.45 rad and shrinks by over 1 cm toward LIBERO's stop (-0.07), where
+    pulling the hand in would turn the elbow into its stop."""
+    import mujoco
+
+    env = LiberoEnv(BOWL, horizon=10)
+    try:
+        env.reset(seed=0)
+        model, data = env.scene.model, env.scene.data
+        names = env.scene.index.arm_joint_names
+        elbow = model.joint(names[3]).id
+        angles = np.linspace(-2.0, float(model.jnt_range[elbow][1]), 200)
+        reach = []
+        for angle in angles:
+            data.qpos[model.jnt_qposadr[elbow]] = angle
+            mujoco.mj_kinematics(model, data)
+            shoulder, wrist = (data.xanchor[model.joint(n).id] for n in (names[1], names[5]))
+            reach.append(float(np.linalg.norm(wrist - shoulder)))
+    finally:
+        env.close()
+    peak = int(np.argmax(reach))
+    assert -0.6 < angles[peak] < -0.3
+    assert reach[-1] < reach[peak] - 0.01

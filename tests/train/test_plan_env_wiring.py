@@ -7,6 +7,7 @@ import pytest
 
 from leacl.plan import builtin_plan_for, load_plan
 from leacl.sim.env import LiberoEnv
+from leacl.sim.robot import ArmStops
 from leacl.sim.samplers import sampler_for
 from leacl.train.chain import ChainedEvaluator
 from leacl.train.episode_env import EnvArgs
@@ -21,8 +22,9 @@ def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
     plan = load_plan(builtin_plan_for(BOWL))
     assert (plan.grasp_rule, plan.control) == ("pinch", "top-down")
     stages = stages_for(plan, "leacl")
-    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), wrist_margin=0.3)
-    env = EnvArgs.for_plan(plan, 10, 4, wrist_margin=0.3).build()
+    stops = ArmStops(wrist=0.3, elbow=0.7)
+    evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), stops=stops)
+    env = EnvArgs.for_plan(plan, 10, 4, stops=stops).build()
     try:
         for libero_env in (evaluator.env, env.unwrapped):
             scene = libero_env.scene
@@ -31,6 +33,8 @@ def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
             assert libero_env.control == "top-down"
             assert libero_env.action_space.shape == (5,)
             assert libero_env.wrist.margin == 0.3
+            elbow = scene.model.joint(scene.index.arm_joint_names[3]).id
+            assert scene.model.jnt_range[elbow][1] == pytest.approx(-0.0698 - 0.7, abs=1e-3)
     finally:
         evaluator.close()
         env.close()

@@ -18,7 +18,7 @@ import torch
 from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
 from leacl.plan import load_plan
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import DEFAULT_STOPS
 from leacl.sim.vec_env import LiberoVecEnv
 from leacl.train.callbacks import stage_success
 from leacl.train.chain import ChainedEvaluator, greedy_policy
@@ -91,7 +91,7 @@ def _random_policy(plan_path):
 
 def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
     plan, stages, encoder, model = _random_policy(hard_plan)
-    evaluator = ChainedEvaluator(plan, stages, encoder, wrist_margin=WRIST_MARGIN)
+    evaluator = ChainedEvaluator(plan, stages, encoder, stops=DEFAULT_STOPS)
     try:
         with fast_distributions():
             sequential = list(evaluator.episodes(greedy_policy(model), 5, seed=3,
@@ -100,7 +100,7 @@ def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
         evaluator.close()
     pool = EpisodePool(2)
     try:
-        pooled = pool.chained_episodes(model.policy, (plan, stages, encoder, WRIST_MARGIN), 5, 3,
+        pooled = pool.chained_episodes(model.policy, (plan, stages, encoder, DEFAULT_STOPS), 5, 3,
                                        exact_starts=False, recover_after=3)
     finally:
         pool.close()
@@ -113,7 +113,7 @@ def test_pooled_chained_episodes_equal_sequential_ones(hard_plan):
 def test_pooled_stage_check_equals_running_it_in_process(easy_plan):
     """Episode i resets with seed + i in both; successes and the start states they add match."""
     plan, stages, encoder, model = _random_policy(easy_plan)
-    args = EnvArgs.for_plan(plan, stages[0].horizon, encoder.dim, wrist_margin=WRIST_MARGIN)
+    args = EnvArgs.for_plan(plan, stages[0].horizon, encoder.dim, stops=DEFAULT_STOPS)
 
     def curriculum() -> Curriculum:
         return Curriculum(stages, teacher="ladder-adr", teacher_hp={}, seed=0,

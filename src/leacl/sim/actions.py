@@ -27,6 +27,8 @@ CONTROLS: tuple[str, ...] = ("pose", "top-down")
 _SIZES = {"pose": 7, "top-down": 5}
 _DOWN = np.array([0.0, 0.0, -1.0])
 _NO_LIMIT = (-np.inf, np.inf)
+_DAMPING = 1e-4
+"""Damping of the least-squares inverse `Elbow.straightening` takes near singular postures."""
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,24 @@ class Wrist:
         return -above, -below
 
 
+def bend_elbow_stop(model: Any, elbow: str, margin: float | None) -> None:
+    """Move the high end of the joint ``elbow``'s range (straight; the Panda's
+    ``robot0_joint4``) ``margin`` rad in, in ``model`` (None: leave it). The Panda's elbow is
+    offset: the shoulder-wrist distance peaks near −0.45 rad, the arm's singular posture, and
+    between it and LIBERO's stop (−0.07) pulling the hand in would turn the elbow past that
+    stop, so the controller cannot; a stop on the bent side of the peak keeps the arm where it
+    always can (docs/simulator.md, "Control modes"). A ValueError when ``margin`` is negative
+    or wider than the range."""
+    if margin is None:
+        return
+    joint = model.joint(elbow).id
+    low, high = (float(x) for x in model.jnt_range[joint])
+    if not 0.0 <= margin < high - low:
+        raise ValueError(f"elbow_margin must be >= 0 and below the range of {elbow} "
+                         f"({high - low:.2f} rad), got {margin}")
+    model.jnt_range[joint, 1] = high - margin
+
+
 def checked_control(control: str) -> str:
     """``control`` if it is one of `CONTROLS`; a ValueError naming them otherwise."""
     if control not in CONTROLS:
@@ -97,8 +117,8 @@ def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray,
                 yaw_room: tuple[float, float] = _NO_LIMIT) -> np.ndarray:
     """The 7-number OSC_POSE action that ``action`` (the policy's, under ``control``) commands
     when the end effector's site frame is ``eef_xmat``. ``top-down``: position and gripper as
-    given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one step's
-    0.5 rad), yaw as given but clipped to ``yaw_room`` (rad, `Wrist.yaw_room`); the
+    given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one
+    step's 0.5 rad), yaw as given but clipped to ``yaw_room`` (rad, `Wrist.yaw_room`); the
     controller turns by the combined axis-angle, so a large tilt levels over a few steps."""
     if checked_control(control) == "pose":
         return action

@@ -18,10 +18,16 @@ import gymnasium as gym
 import numpy as np
 
 from leacl.sim import register_envs, state
-from leacl.sim.actions import Wrist, action_size, checked_control, pose_action
+from leacl.sim.actions import (
+    Wrist,
+    action_size,
+    bend_elbow_stop,
+    checked_control,
+    pose_action,
+)
 from leacl.sim.names import checked_grasp_rule
 from leacl.sim.observation import ObservationLayout, fill_observation
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import DEFAULT_STOPS, ArmStops
 from leacl.sim.scene import Scene, load_init_states
 from leacl.sim.shaping import GAMMA
 from leacl.spec.instance import Instance
@@ -60,8 +66,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
     :param control: what an action means: ``"pose"`` (LIBERO's 7-number OSC_POSE) or
         ``"top-down"`` (5 numbers: position, yaw, gripper; the gripper kept pointing down;
         :mod:`leacl.sim.actions`).
-    :param wrist_margin: ``top-down`` only: closest (rad) the yaw brings the wrist joint to an
-        end of its range (0: up to its stop; None: never cut; `leacl.sim.actions.Wrist`).
+    :param stops: ``top-down`` only: how far the yaw keeps the wrist from its stops and how
+        far in from straight the elbow's stop is moved (`leacl.sim.robot.ArmStops`; None: not
+        kept, LIBERO's stop).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -80,7 +87,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         camera: str = "agentview",
         grasp_rule: str = "contact",
         control: str = "pose",
-        wrist_margin: float | None = WRIST_MARGIN,
+        stops: ArmStops = DEFAULT_STOPS,
     ):
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
@@ -90,9 +97,11 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self.control = checked_control(control)
         self.scene = Scene.build(bddl)
         self.scene.grasp_rule = grasp_rule
-        self.wrist = Wrist.of(self.scene.model, self.scene.index.arm_joint_names[-1],
-                              wrist_margin)
+        joints = self.scene.index.arm_joint_names
+        self.wrist = Wrist.of(self.scene.model, joints[-1], stops.wrist)
         """The joint a ``top-down`` yaw turns, and the margin kept from its stops."""
+        if self.control == "top-down":
+            bend_elbow_stop(self.scene.model, joints[3], stops.elbow)
         self.horizon = horizon
         self.render_mode = render_mode
         self._render_size = render_size

@@ -25,6 +25,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan
+from leacl.sim.robot import ArmStops
 from leacl.train.chain import ChainedEpisode, conversions
 from leacl.train.checkpoint import save_checkpoint
 from leacl.train.config import TrainConfig
@@ -64,7 +65,7 @@ class CurriculumCallback(BaseCallback):
 
     def __init__(self, config: TrainConfig, curriculum: Curriculum, cvenv: CurriculumVecEnv,
                  env_args: EnvArgs,
-                 chain_args: tuple[Plan, list[Stage], Any, float | None],
+                 chain_args: tuple[Plan, list[Stage], Any, ArmStops],
                  pool: EpisodePool, stage_start: int, history: list[dict[str, Any]],
                  frozen: dict[int, Any] | None = None, takes_over: int | None = None):
         super().__init__()

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from leacl.plan import Plan, instantiate
+from leacl.sim.robot import ArmStops
 from leacl.spec.model import And
 from leacl.train.stages import GoalEncoder, Stage
 from leacl.train.subtask_policies import Predictor
@@ -139,18 +140,18 @@ class ChainedEvaluator:
 
     Episode ``e`` starts from init state ``e % N`` (N states in the task's file), exactly for
     ``e < N`` and with seeded arm noise beyond; ``exact_starts=False`` adds the noise to every
-    episode, for checks that must not reuse the final evaluation's starts. ``wrist_margin``:
-    the run's (`TrainConfig.wrist_margin`), so its policy acts under the control it learned in.
+    episode, for checks that must not reuse the final evaluation's starts. ``stops``: the
+    run's (`TrainConfig.arm_stops`), so its policy acts under the control it learned in.
     """
 
     def __init__(self, plan: Plan, stages: list[Stage], encoder: GoalEncoder, *,
-                 wrist_margin: float | None, render: bool = False) -> None:
+                 stops: ArmStops, render: bool = False) -> None:
         from leacl.sim.instances import InstanceApplier
         from leacl.train.episode_env import EnvArgs
 
         self.horizon = plan.total_horizon
         self.env = EnvArgs.for_plan(plan, self.horizon, encoder.dim,
-                                    wrist_margin=wrist_margin).libero_env(
+                                    stops=stops).libero_env(
             render_mode="rgb_array" if render else None)
         applier = InstanceApplier(self.env.scene)
         assert plan.problem.goal is not None

@@ -10,10 +10,11 @@ from typing import Any, Literal
 import yaml
 
 from leacl.fileio import atomic_write_text, read_yaml
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import ELBOW_MARGIN, WRIST_MARGIN, ArmStops
 
-UNSAVED_WRIST_MARGIN: float | None = None
-"""`TrainConfig.wrist_margin` of a run saved before the setting existed: the yaw never cut."""
+UNSAVED_SETTINGS: dict[str, Any] = {"wrist_margin": None, "elbow_margin": None}
+"""What a run saved before these settings existed trained with: the yaw never cut, no move
+kept from straightening the elbow."""
 
 Method = Literal["leacl", "sparse", "no-acl", "league"]
 METHODS: tuple[str, ...] = ("leacl", "sparse", "no-acl", "league")
@@ -99,6 +100,10 @@ class TrainConfig:
     its range (0: up to its stop; null: the yaw is never cut and may push the wrist against its
     stop). A run directory whose ``config.yaml`` lacks the setting was trained so and loads as
     null (docs/simulator.md, "Control modes")."""
+    elbow_margin: float | None = ELBOW_MARGIN
+    """``top-down`` control: closest (rad) a move brings the elbow to straight, where the arm
+    cannot pull the hand back in (null: no limit; a run directory lacking the setting loads as
+    null; docs/simulator.md, "Control modes")."""
     checkpoint_every: int = 20_000
     """Env steps between checkpoints (a SIGKILL loses at most this much)."""
     device: str = "cpu"
@@ -129,10 +134,10 @@ class TrainConfig:
         if not (self.start_half_life >= 0.0 and math.isfinite(self.start_half_life)):
             raise ValueError(f"start_half_life must be a finite number >= 0, got "
                              f"{self.start_half_life}")
-        if self.wrist_margin is not None and not (self.wrist_margin >= 0.0
-                                                  and math.isfinite(self.wrist_margin)):
-            raise ValueError(f"wrist_margin must be a finite number >= 0 or null, got "
-                             f"{self.wrist_margin}")
+        for name in ("wrist_margin", "elbow_margin"):
+            value = getattr(self, name)
+            if value is not None and not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(f"{name} must be a finite number >= 0 or null, got {value}")
         if not math.isfinite(self.log_std_init):
             raise ValueError(f"log_std_init must be a finite number, got {self.log_std_init}")
         if not isinstance(self.freeze_subtasks, bool):
@@ -149,6 +154,11 @@ class TrainConfig:
             raise ValueError(f"replay_fraction must be in [0, 1), got {self.replay_fraction}")
         if not 0.0 < self.success_threshold <= 1.0:
             raise ValueError(f"success_threshold must be in (0, 1], got {self.success_threshold}")
+
+    @property
+    def arm_stops(self) -> ArmStops:
+        """The joint stops ``top-down`` control keeps the arm from in this run."""
+        return ArmStops(self.wrist_margin, self.elbow_margin)
 
     def save(self, path: Path) -> None:
         atomic_write_text(path, yaml.safe_dump(asdict(self), sort_keys=False))
@@ -167,7 +177,7 @@ class TrainConfig:
         unknown = set(data) - known
         if unknown:
             raise ValueError(f"{path}: unknown config keys {sorted(unknown)}")
-        values: dict[str, Any] = {"wrist_margin": UNSAVED_WRIST_MARGIN, **data}
+        values: dict[str, Any] = {**UNSAVED_SETTINGS, **data}
         return cls(**values)
 
 

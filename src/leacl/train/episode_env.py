@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import gymnasium as gym
 import numpy as np
 
-from leacl.sim.robot import WRIST_MARGIN
+from leacl.sim.robot import DEFAULT_STOPS, ArmStops
 from leacl.sim.samplers.base import ConstructionError
 from leacl.spec.instance import Instance
 
@@ -48,14 +48,14 @@ class EnvArgs:
     """The plan's (`Plan.grasp_rule`)."""
     control: str = "pose"
     """The plan's (`Plan.control`)."""
-    wrist_margin: float | None = WRIST_MARGIN
-    """The run's (`TrainConfig.wrist_margin`)."""
+    stops: ArmStops = DEFAULT_STOPS
+    """The run's (`TrainConfig.arm_stops`)."""
 
     @classmethod
     def for_plan(cls, plan: Plan, horizon: int, goal_dim: int, *,
-                 wrist_margin: float | None) -> EnvArgs:
+                 stops: ArmStops) -> EnvArgs:
         return cls(str(plan.bddl_path), horizon, goal_dim, plan.grasp_rule, plan.control,
-                   wrist_margin)
+                   stops)
 
     def libero_env(self, render_mode: str | None = None) -> LiberoEnv:
         """A `LiberoEnv` with these settings."""
@@ -63,7 +63,7 @@ class EnvArgs:
 
         return LiberoEnv(self.bddl, horizon=self.horizon, goal_dim=self.goal_dim,
                          render_mode=render_mode, grasp_rule=self.grasp_rule,
-                         control=self.control, wrist_margin=self.wrist_margin)
+                         control=self.control, stops=self.stops)
 
     def build(self, render_mode: str | None = None) -> EpisodeEnv:
         """`libero_env`, wrapped to run queued episodes."""

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from leacl.sim.robot import ArmStops
 from leacl.train.chain import ChainedEpisode
 from leacl.train.episode_env import EnvArgs, EpisodeSpec
 
@@ -77,8 +78,8 @@ def _chain_chunk(evaluator_args: bytes, policy_bytes: bytes, n: int, seed: int,
 
     key = ("chain", evaluator_args)
     if key not in _BUILT:
-        plan, stages, encoder, wrist_margin = pickle.loads(evaluator_args)
-        _BUILT[key] = ChainedEvaluator(plan, stages, encoder, wrist_margin=wrist_margin)
+        plan, stages, encoder, stops = pickle.loads(evaluator_args)
+        _BUILT[key] = ChainedEvaluator(plan, stages, encoder, stops=stops)
     evaluator, act = _BUILT[key], _policy(policy_bytes)
     with fast_distributions():
         return list(evaluator.episodes(act, n, seed, exact_starts=exact_starts, only=only,
@@ -119,11 +120,11 @@ class EpisodePool:
         return self._map(len(items), lambda part: (_stage_chunk, env_args, blob,
                                                    [items[i] for i in part]))
 
-    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, float | None],
+    def chained_episodes(self, policy: Any, evaluator_args: tuple[Any, Any, Any, ArmStops],
                          n: int, seed: int, *, exact_starts: bool = True,
                          recover_after: int = 0) -> list[ChainedEpisode]:
         """The ``n`` chained episodes of ``ChainedEvaluator(plan, stages, encoder,
-        wrist_margin=m).episodes(...)`` for ``evaluator_args = (plan, stages, encoder, m)``, in
+        stops=s).episodes(...)`` for ``evaluator_args = (plan, stages, encoder, s)``, in
         episode order (no frames)."""
         blob, args = pickle.dumps(policy), pickle.dumps(evaluator_args)
         return self._map(n, lambda part: (_chain_chunk, args, blob, n, seed, exact_starts,

@@ -21,6 +21,7 @@ import numpy as np
 
 from leacl.fileio import atomic_write_text
 from leacl.plan import Plan
+from leacl.sim.robot import ArmStops
 from leacl.train.capacity import cpu_cores
 from leacl.train.chain import ChainedEpisode, ChainedEvaluator, greedy_policy
 from leacl.train.checkpoint import latest_checkpoint, load_run
@@ -132,7 +133,7 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     recover = config.chain_recover_after if recover_after is None else recover_after
     successes, steps_total, recoveries = 0, 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
-    for e, episode in enumerate(_episodes(policy, (plan, stages, config.wrist_margin), episodes,
+    for e, episode in enumerate(_episodes(policy, (plan, stages, config.arm_stops), episodes,
                                           seed, video, workers, recover)):
         reached[: episode.reached] += 1
         successes += episode.success
@@ -150,16 +151,16 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     return result
 
 
-def _episodes(policy: SubtaskPolicies, run: tuple[Plan, list[Stage], float | None], n: int,
+def _episodes(policy: SubtaskPolicies, run: tuple[Plan, list[Stage], ArmStops], n: int,
               seed: int, video: int, workers: int | None,
               recover_after: int) -> list[ChainedEpisode]:
-    """The chained episodes of ``run`` (its plan, stages and wrist margin): in this process
+    """The chained episodes of ``run`` (its plan, stages and arm stops): in this process
     when recording video, else in a pool."""
-    plan, stages, wrist_margin = run
+    plan, stages, stops = run
     with fast_distributions():
         if video:
             evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
-                                         wrist_margin=wrist_margin, render=True)
+                                         stops=stops, render=True)
             try:
                 return list(evaluator.episodes(greedy_policy(policy), n, seed, record=video,
                                                recover_after=recover_after))
@@ -168,7 +169,7 @@ def _episodes(policy: SubtaskPolicies, run: tuple[Plan, list[Stage], float | Non
         pool = EpisodePool(workers or cpu_cores())
         try:
             return pool.chained_episodes(policy, (plan, stages, GoalEncoder(stages),
-                                                  wrist_margin), n,
+                                                  stops), n,
                                          seed, recover_after=recover_after)
         finally:
             pool.close()

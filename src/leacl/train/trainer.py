@@ -113,7 +113,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
             history = [h for h in json.loads(history_file.read_text())
                        if h["steps"] <= progress_state["steps"]]
     env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
-                                wrist_margin=config.wrist_margin)
+                                stops=config.arm_stops)
     venv = VecMonitor(make_vec_env(env_args, config.envs, per_worker))
     cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
@@ -129,7 +129,7 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     progress = Progress(*columns, console=console, disable=not show_progress)
     pool = EpisodePool(config.eval_workers or cpu_cores())
     stages_cb = CurriculumCallback(config, curriculum, cvenv, env_args,
-                                   (plan, stages, curriculum.encoder, config.wrist_margin),
+                                   (plan, stages, curriculum.encoder, config.arm_stops),
                                    pool, stage_start,
                                    history, frozen, takes_over)
     checkpoints = CheckpointCallback(run_dir, config.checkpoint_every, stages_cb)
