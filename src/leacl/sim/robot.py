@@ -23,7 +23,7 @@ ELBOW_MARGIN = 0.75
 moves the elbow's (`ARM_JOINTS[3]`) stop unless a run says otherwise
 (`leacl.sim.actions.bend_elbow_stop`,
 `TrainConfig.elbow_margin`): −0.82 rad keeps it on the bent side of the arm's singular posture
-(−0.45 rad, where the shoulder-wrist distance peaks) for 1 cm of the arm's reach."""
+(near −0.45 rad, where the shoulder-wrist distance peaks)."""
 WRIST_MARGIN = 0.15
 """Closest (rad) a ``top-down`` yaw brings the wrist (`ARM_JOINTS[-1]`) to an end of its range
 unless a run says otherwise (`leacl.sim.actions.Wrist`, `TrainConfig.wrist_margin`)."""
