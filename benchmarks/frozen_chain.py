@@ -65,8 +65,7 @@ def main() -> None:
     try:
         for label, policy in (("one policy", live), ("frozen", mixed)):
             episodes = pool.chained_episodes(policy, (plan, stages, encoder, config.arm_stops),
-                                             args.episodes,
-                                             args.seed)
+                                             args.episodes, args.seed)
             reached = np.zeros(len(stages), dtype=np.int64)
             for episode in episodes:
                 reached[: episode.reached] += 1

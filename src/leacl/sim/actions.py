@@ -27,8 +27,6 @@ CONTROLS: tuple[str, ...] = ("pose", "top-down")
 _SIZES = {"pose": 7, "top-down": 5}
 _DOWN = np.array([0.0, 0.0, -1.0])
 _NO_LIMIT = (-np.inf, np.inf)
-_DAMPING = 1e-4
-"""Damping of the least-squares inverse `Elbow.straightening` takes near singular postures."""
 
 
 @dataclass(frozen=True)
@@ -117,8 +115,8 @@ def pose_action(control: str, action: np.ndarray, eef_xmat: np.ndarray,
                 yaw_room: tuple[float, float] = _NO_LIMIT) -> np.ndarray:
     """The 7-number OSC_POSE action that ``action`` (the policy's, under ``control``) commands
     when the end effector's site frame is ``eef_xmat``. ``top-down``: position and gripper as
-    given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one
-    step's 0.5 rad), yaw as given but clipped to ``yaw_room`` (rad, `Wrist.yaw_room`); the
+    given, roll/pitch from :func:`levelling_rotation` (scaled down to at most one step's
+    0.5 rad), yaw as given but clipped to ``yaw_room`` (rad, `Wrist.yaw_room`); the
     controller turns by the combined axis-angle, so a large tilt levels over a few steps."""
     if checked_control(control) == "pose":
         return action

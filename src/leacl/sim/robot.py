@@ -21,9 +21,9 @@ values from its robot, `SceneIndex.arm_init_qpos`): the target of Reset."""
 ELBOW_MARGIN = 0.75
 """How far in (rad) from the high end of its range (straight, −0.07 rad) ``top-down`` control
 moves the elbow's (`ARM_JOINTS[3]`) stop unless a run says otherwise
-(`leacl.sim.actions.bend_elbow_stop`,
-`TrainConfig.elbow_margin`): −0.82 rad keeps it on the bent side of the arm's singular posture
-(near −0.45 rad, where the shoulder-wrist distance peaks)."""
+(`leacl.sim.actions.bend_elbow_stop`, `TrainConfig.elbow_margin`): −0.82 rad keeps it on the
+bent side of the arm's singular posture (near −0.45 rad, where the shoulder-wrist distance
+peaks)."""
 WRIST_MARGIN = 0.15
 """Closest (rad) a ``top-down`` yaw brings the wrist (`ARM_JOINTS[-1]`) to an end of its range
 unless a run says otherwise (`leacl.sim.actions.Wrist`, `TrainConfig.wrist_margin`)."""

@@ -133,7 +133,7 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     recover = config.chain_recover_after if recover_after is None else recover_after
     successes, steps_total, recoveries = 0, 0, 0
     reached = np.zeros(len(stages), dtype=np.int64)
-    for e, episode in enumerate(_episodes(policy, (plan, stages, config.arm_stops), episodes,
+    for e, episode in enumerate(_episodes(policy, plan, stages, config.arm_stops, episodes,
                                           seed, video, workers, recover)):
         reached[: episode.reached] += 1
         successes += episode.success
@@ -151,12 +151,11 @@ def evaluate_run(run_dir: str | Path, episodes: int, *, seed: int = 0, video: in
     return result
 
 
-def _episodes(policy: SubtaskPolicies, run: tuple[Plan, list[Stage], ArmStops], n: int,
-              seed: int, video: int, workers: int | None,
+def _episodes(policy: SubtaskPolicies, plan: Plan, stages: list[Stage], stops: ArmStops,
+              n: int, seed: int, video: int, workers: int | None,
               recover_after: int) -> list[ChainedEpisode]:
-    """The chained episodes of ``run`` (its plan, stages and arm stops): in this process
-    when recording video, else in a pool."""
-    plan, stages, stops = run
+    """The run's chained episodes (under its arm stops): in this process when recording
+    video, else in a pool."""
     with fast_distributions():
         if video:
             evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages),
