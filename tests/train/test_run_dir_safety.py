@@ -163,3 +163,11 @@ def test_6_a_refused_teacher_leaves_no_half_made_run(hard_plan, tmp_path, settin
     proc = _leacl("train", str(hard_plan), "--out", str(out), "--steps", "64", *setting)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert "teacher" in proc.stderr and not out.exists()
+
+
+def test_6_envs_that_cannot_be_built_leave_no_half_made_run(hard_plan, tmp_path):
+    out = tmp_path / "run"
+    proc = _leacl("train", str(hard_plan), "--out", str(out), "--steps", "64",
+                  "--set", "wrist_margin=5")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    assert "wrist_margin must be >= 0 and below half" in proc.stderr and not out.exists()

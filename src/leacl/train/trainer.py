@@ -92,10 +92,6 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
                             start_buffer=config.start_buffer,
                             start_half_life=config.start_half_life,
                             shaping=config.shaping_weight if config.method == "league" else 0.0)
-    if not resume:  # written only once everything above was accepted
-        run_dir.mkdir(parents=True, exist_ok=True)
-        config.save(run_dir / "config.yaml")
-        atomic_write_text(run_dir / "plan.yaml", dump_plan(plan))
     import torch
 
     torch.set_num_threads(config.torch_threads)
@@ -115,6 +111,10 @@ def train(config: TrainConfig, *, resume: bool = False, steps: int | None = None
     env_args = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
                                 stops=config.arm_stops)
     venv = VecMonitor(make_vec_env(env_args, config.envs, per_worker))
+    if not resume:  # written only once everything above was accepted and the envs built
+        run_dir.mkdir(parents=True, exist_ok=True)
+        config.save(run_dir / "config.yaml")
+        atomic_write_text(run_dir / "plan.yaml", dump_plan(plan))
     cvenv = CurriculumVecEnv(venv, curriculum, config.handoff_weight)
     if ckpt is not None:
         model = load_ppo(ckpt / "model.zip", cvenv, config.device, run_dir / "tensorboard")
