@@ -26,14 +26,9 @@ from collections import Counter
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
-from run_dir import add_chain_arguments, chained_run  # benchmarks/run_dir.py
+from run_dir import add_chain_arguments, chained_run, held_tests  # benchmarks/run_dir.py
 from scripted_starts import joints_at_limit  # benchmarks/scripted_starts.py
 
-from leacl.plan import instantiate
-from leacl.sim.predicates import grasped_test
-from leacl.sim.samplers.sampler import InitSampler
-from leacl.spec.model import Name, atoms
-from leacl.spec.vocabulary import EFFECTOR_NAMES
 from leacl.train.chain import greedy_policy
 
 
@@ -44,13 +39,7 @@ def main() -> None:
     stages, run_policy, evaluator = chained_run(args.run)
     greedy = greedy_policy(run_policy)
     scene = evaluator.env.scene
-    resolver = InitSampler(scene).resolver
-    moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)
-                   for arg in atom.args if isinstance(arg, Name)
-                   and arg.text not in EFFECTOR_NAMES and arg.text in scene.index.objects),
-                  None) for stage in stages]
-    held = [None if obj is None else grasped_test(resolver, resolver.place(Name(obj)))
-            for obj in moved]
+    moved, held = held_tests(stages, scene)
     failures: list[Counter[str]] = [Counter() for _ in stages]
     holding = [0] * len(stages)
     limited: list[Counter[str]] = [Counter() for _ in stages]

@@ -5,9 +5,15 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
-from leacl.plan import Plan
+from leacl.plan import Plan, instantiate
+from leacl.sim.predicates import grasped_test
+from leacl.sim.samplers.sampler import InitSampler
+from leacl.spec.model import Name, atoms
+from leacl.spec.vocabulary import EFFECTOR_NAMES
 from leacl.train.chain import ChainedEvaluator
 from leacl.train.checkpoint import load_run
 from leacl.train.config import TrainConfig
@@ -40,3 +46,17 @@ def chained_run(run: Path) -> tuple[list[Stage], SubtaskPolicies, ChainedEvaluat
     config, plan, stages = load_run_or_exit(run)
     evaluator = ChainedEvaluator(plan, stages, GoalEncoder(stages), stops=config.arm_stops)
     return stages, load_run_policy(run), evaluator
+
+
+def held_tests(stages: list[Stage], scene: Any
+               ) -> tuple[list[str | None], list[Callable[[Any], bool] | None]]:
+    """Per subtask: the object it moves (the first object its goal names, the hand aside;
+    None when it names none) and a test of whether the hand holds it in a state's data."""
+    resolver = InitSampler(scene).resolver
+    moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)
+                   for arg in atom.args if isinstance(arg, Name)
+                   and arg.text not in EFFECTOR_NAMES and arg.text in scene.index.objects),
+                  None) for stage in stages]
+    tests = [None if obj is None else grasped_test(resolver, resolver.place(Name(obj)))
+             for obj in moved]
+    return moved, tests
