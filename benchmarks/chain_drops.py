@@ -53,7 +53,8 @@ def main() -> None:
         q = data.qpos[adr]
         margins.append(np.minimum(q - ranges[:, 0], ranges[:, 1] - q))
         steps_in = int(last["steps_in"]) + 1 if last.get("stage") == k else 0
-        holding = held[k] is not None and bool(held[k](data))
+        test = held[k]
+        holding = test is not None and bool(test(data))
         if last.get("stage") == k and last["holding"] and not holding:
             drops[k].append((np.min(margins, axis=0),
                              float(data.site_xpos[scene.index.eef_site_id][2]), steps_in))
