@@ -1,0 +1,141 @@
+"""Which held starts slip: the grasp's geometry at the start against whether a still arm keeps it.
+
+Takes a run's newest checkpoint and starts subtask ``--stage`` from the end states kept for the
+subtask before it (or, with ``--constructed``, from its init literals built by the samplers),
+then holds the arm still with the fingers closed for ``--steps`` policy steps, as
+`stage_failures.py --still` does. For every start that holds the object its goal names first
+(each finger pad on it, under the plan's grasp rule) it records, at the start: how far below the
+object's top the pads touch it (median over the pad contacts), how far those contacts are from
+the object's vertical axis, how many pad contacts there are, the fingers' opening and the
+object's tilt from upright; and whether the hold was lost within the steps. Per feature: the
+medians over the starts that kept the hold and over those that lost it. With ``--site`` also
+the kept and lost starts among those whose hand (the end effector's site) was inside that named
+site's box, in the box's own frame (as a grasp sees it while the object stands upright; a
+tilted object's world-aligned box would be wider), and among the others. Shows whether a slip
+is foretold by how the grasp sits (a shallow pinch, one off the object's middle) or comes
+regardless.
+
+    python3 benchmarks/grasp_slip.py runs/bench_bowl_v23/leacl-s0 --stage carry_bowl
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from result_line import report  # benchmarks/result_line.py
+from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
+
+from leacl.sim.geometry import VirtualBox
+from leacl.sim.names import Place
+from leacl.sim.predicates import grasped_test
+from leacl.sim.samplers.sampler import InitSampler
+from leacl.spec.model import Name, atoms
+from leacl.spec.vocabulary import EFFECTOR_NAMES
+
+FEATURES = ("depth below top (m)", "off the axis (m)", "pad contacts", "finger opening (m)",
+            "tilt (rad)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser, "held")
+    parser.add_argument("--seed", type=int, default=0, help="draws the starts")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="policy steps to hold still (default: the subtask's horizon)")
+    parser.add_argument("--site", default=None,
+                        help="a named site (white_bowl_1_grasp_region): split the starts by "
+                             "whether the hand is inside its box")
+    args = parser.parse_args()
+    starts = scripted_starts(args)
+    scene_env = starts.scene_env
+    still = np.zeros(scene_env.action_space.shape, dtype=np.float32)
+    still[-1] = 1.0  # the gripper action closes at +1
+    resolver = InitSampler(scene_env.scene).resolver
+    obj = next(arg.text for atom in atoms(starts.target.goal) for arg in atom.args
+               if isinstance(arg, Name) and arg.text not in EFFECTOR_NAMES
+               and arg.text in scene_env.scene.index.objects)
+    place = resolver.place(Name(obj))
+    held = grasped_test(resolver, place)
+    _, _, left, right = resolver.gripper()
+    pads = left | right
+    finger = resolver.finger_qpos_adr()
+    site = None if args.site is None else resolver.place(Name(args.site)).box
+    if site is not None and not isinstance(site, VirtualBox):
+        sys.exit(f"error: --site {args.site} is no virtual site (docs/task-language.md)")
+    eef = scene_env.scene.index.eef_site_id
+    steps = args.steps or starts.stage.horizon
+    rng = np.random.default_rng(args.seed)
+    rows: list[tuple[list[float], bool]] = []
+    split: dict[bool, list[bool]] = {True: [], False: []}  # hand inside the site: lost or not
+    unheld = 0
+    for i in range(args.episodes):
+        starts.reset(i, rng)
+        data = scene_env.scene.data
+        if not held(data):
+            unheld += 1
+            continue
+        features = grasp_features(data, place, pads, finger)
+        in_site = site is not None and in_own_frame(site, data, data.site_xpos[eef])
+        rows.append((features, slipped(scene_env, still, held, steps)))
+        split[in_site].append(rows[-1][1])
+    kept = np.array([f for f, lost in rows if not lost])
+    lost = np.array([f for f, lost in rows if lost])
+    parts = "; ".join(
+        f"{name}: kept {median(kept, j)}, lost {median(lost, j)}"
+        for j, name in enumerate(FEATURES))
+    report(f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
+           f"{args.stage} from {starts.description}, {args.episodes} starts ({unheld} not "
+           f"holding {obj}), arm still {steps} steps: kept {len(kept)}, lost {len(lost)}; "
+           f"medians {parts}{site_split(args.site, split)}", args.out, "benchmarks/grasp_slip.py")
+
+
+def grasp_features(data: Any, place: Place, pads: np.ndarray, finger: int) -> list[float]:
+    """`FEATURES` of the hold in ``data``: the pads' contacts with ``place``'s geoms."""
+    points = [data.contact[c].pos.copy() for c in range(data.ncon)
+              if (pads[data.contact[c].geom1] and place.geoms[data.contact[c].geom2])
+              or (pads[data.contact[c].geom2] and place.geoms[data.contact[c].geom1])]
+    top = float(place.box.aabb(data)[1][2])
+    axis = place.box.position(data)
+    contact = np.array(points)
+    depth = float(np.median(top - contact[:, 2]))
+    off_axis = float(np.median(np.linalg.norm(contact[:, :2] - axis[:2], axis=1)))
+    opening = float(data.qpos[finger] - data.qpos[finger + 1])
+    upright = float(np.clip(data.xmat[place.box.body][8], -1.0, 1.0))
+    return [depth, off_axis, float(len(points)), opening, float(np.arccos(upright))]
+
+
+def slipped(scene_env: Any, still: np.ndarray, held: Callable[[Any], bool], steps: int
+            ) -> bool:
+    """Whether the hold is lost within ``steps`` still steps."""
+    for _ in range(steps):
+        scene_env.step(still)
+        if not held(scene_env.scene.data):
+            return True
+    return False
+
+
+def in_own_frame(site: VirtualBox, data: Any, point: np.ndarray) -> bool:
+    """Whether ``point`` lies inside ``site``'s box in the site's own (rotating) frame."""
+    local = site.frame(data).T @ (point - site.position(data))
+    return bool(np.all(np.abs(local) <= site.half))
+
+
+def site_split(site: str | None, split: dict[bool, list[bool]]) -> str:
+    """The kept and lost starts with the hand inside ``site`` and outside it (lost: True)."""
+    if site is None:
+        return ""
+    return "; " + "; ".join(
+        f"hand {where} {site}: kept {lost.count(False)}, lost {lost.count(True)}"
+        for where, lost in (("inside", split[True]), ("outside", split[False])))
+
+
+def median(values: np.ndarray, j: int) -> str:
+    return f"{np.median(values[:, j]):.3f}" if len(values) else "-"
+
+
+if __name__ == "__main__":
+    main()
