@@ -8,10 +8,11 @@ then holds the arm still with the fingers closed for ``--steps`` policy steps, a
 object's top the pads touch it (median over the pad contacts), how far those contacts are from
 the object's vertical axis, how many pad contacts there are, the fingers' opening and the
 object's tilt from upright; and whether the hold was lost within the steps. Per feature: the
-medians over the starts that kept the hold and over those that lost it. With ``--site`` also
-the kept and lost starts among those whose hand (the end effector's site) was inside that named
-site's box, in the box's own frame (as a grasp sees it while the object stands upright; a
-tilted object's world-aligned box would be wider), and among the others. Shows whether a slip
+medians over the starts that kept the hold and over those that lost it. With ``--middle HALF``
+also the kept and lost starts among those whose hand (the end effector's site) was within HALF m
+of the object's vertical axis along both horizontal axes of the object's own frame (as a grasp
+sees it while the object stands upright; the frame turns with the object, so a tilt after the
+grasp does not move the hand out), and among the others. Shows whether a slip
 is foretold by how the grasp sits (a shallow pinch, one off the object's middle) or comes
 regardless.
 
@@ -29,7 +30,6 @@ import numpy as np
 from result_line import report  # benchmarks/result_line.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
-from leacl.sim.geometry import VirtualBox
 from leacl.sim.names import Place
 from leacl.sim.predicates import grasped_test
 from leacl.sim.samplers.sampler import InitSampler
@@ -46,9 +46,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="draws the starts")
     parser.add_argument("--steps", type=int, default=None,
                         help="policy steps to hold still (default: the subtask's horizon)")
-    parser.add_argument("--site", default=None,
-                        help="a named site (white_bowl_1_grasp_region): split the starts by "
-                             "whether the hand is inside its box")
+    parser.add_argument("--middle", type=float, default=None, metavar="HALF",
+                        help="split the starts by whether the hand is within HALF m of the "
+                             "object's axis (in the object's frame, along x and y)")
     args = parser.parse_args()
     starts = scripted_starts(args)
     scene_env = starts.scene_env
@@ -63,14 +63,13 @@ def main() -> None:
     _, _, left, right = resolver.gripper()
     pads = left | right
     finger = resolver.finger_qpos_adr()
-    site = None if args.site is None else resolver.place(Name(args.site)).box
-    if site is not None and not isinstance(site, VirtualBox):
-        sys.exit(f"error: --site {args.site} is no virtual site (docs/task-language.md)")
+    if args.middle is not None and args.middle <= 0:
+        sys.exit(f"error: --middle must be > 0 (m), got {args.middle}")
     eef = scene_env.scene.index.eef_site_id
     steps = args.steps or starts.stage.horizon
     rng = np.random.default_rng(args.seed)
     rows: list[tuple[list[float], bool]] = []
-    split: dict[bool, list[bool]] = {True: [], False: []}  # hand inside the site: lost or not
+    split: dict[bool, list[bool]] = {True: [], False: []}  # hand near the axis: lost or not
     unheld = 0
     for i in range(args.episodes):
         starts.reset(i, rng)
@@ -79,9 +78,10 @@ def main() -> None:
             unheld += 1
             continue
         features = grasp_features(data, place, pads, finger)
-        in_site = site is not None and in_own_frame(site, data, data.site_xpos[eef])
+        in_middle = args.middle is not None and near_axis(
+            data, place.box.body, data.site_xpos[eef], args.middle)
         rows.append((features, slipped(scene_env, still, held, steps)))
-        split[in_site].append(rows[-1][1])
+        split[in_middle].append(rows[-1][1])
     kept = np.array([f for f, lost in rows if not lost])
     lost = np.array([f for f, lost in rows if lost])
     parts = "; ".join(
@@ -90,7 +90,8 @@ def main() -> None:
     report(f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
            f"{args.stage} from {starts.description}, {args.episodes} starts ({unheld} not "
            f"holding {obj}), arm still {steps} steps: kept {len(kept)}, lost {len(lost)}; "
-           f"medians {parts}{site_split(args.site, split)}", args.out, "benchmarks/grasp_slip.py")
+           f"medians {parts}{middle_split(args.middle, split)}", args.out,
+           "benchmarks/grasp_slip.py")
 
 
 def grasp_features(data: Any, place: Place, pads: np.ndarray, finger: int) -> list[float]:
@@ -118,19 +119,20 @@ def slipped(scene_env: Any, still: np.ndarray, held: Callable[[Any], bool], step
     return False
 
 
-def in_own_frame(site: VirtualBox, data: Any, point: np.ndarray) -> bool:
-    """Whether ``point`` lies inside ``site``'s box in the site's own (rotating) frame."""
-    local = site.frame(data).T @ (point - site.position(data))
-    return bool(np.all(np.abs(local) <= site.half))
+def near_axis(data: Any, body: int, point: np.ndarray, half: float) -> bool:
+    """Whether ``point`` is within ``half`` of ``body``'s vertical axis along both horizontal
+    axes of the body's own frame."""
+    local = data.xmat[body].reshape(3, 3).T @ (point - data.xpos[body])
+    return bool(np.all(np.abs(local[:2]) <= half))
 
 
-def site_split(site: str | None, split: dict[bool, list[bool]]) -> str:
-    """The kept and lost starts with the hand inside ``site`` and outside it (lost: True)."""
-    if site is None:
+def middle_split(half: float | None, split: dict[bool, list[bool]]) -> str:
+    """The kept and lost starts with the hand within ``half`` of the axis and beyond it."""
+    if half is None:
         return ""
     return "; " + "; ".join(
-        f"hand {where} {site}: kept {lost.count(False)}, lost {lost.count(True)}"
-        for where, lost in (("inside", split[True]), ("outside", split[False])))
+        f"hand {where} {half} m of the axis: kept {lost.count(False)}, lost {lost.count(True)}"
+        for where, lost in (("within", split[True]), ("beyond", split[False])))
 
 
 def median(values: np.ndarray, j: int) -> str:
