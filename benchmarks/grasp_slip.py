@@ -28,13 +28,13 @@ from typing import Any
 
 import numpy as np
 from result_line import report  # benchmarks/result_line.py
+from run_dir import moved_object  # benchmarks/run_dir.py
 from scripted_starts import add_arguments, scripted_starts  # benchmarks/scripted_starts.py
 
 from leacl.sim.names import Place
 from leacl.sim.predicates import grasped_test
 from leacl.sim.samplers.sampler import InitSampler
-from leacl.spec.model import Name, atoms
-from leacl.spec.vocabulary import EFFECTOR_NAMES
+from leacl.spec.model import Name
 
 FEATURES = ("depth below top (m)", "off the axis (m)", "pad contacts", "finger opening (m)",
             "tilt (rad)")
@@ -50,26 +50,25 @@ def main() -> None:
                         help="split the starts by whether the hand is within HALF m of the "
                              "object's axis (in the object's frame, along x and y)")
     args = parser.parse_args()
+    if args.middle is not None and args.middle <= 0:
+        sys.exit(f"error: --middle must be > 0 (m), got {args.middle}")
     starts = scripted_starts(args)
     scene_env = starts.scene_env
     still = np.zeros(scene_env.action_space.shape, dtype=np.float32)
     still[-1] = 1.0  # the gripper action closes at +1
     resolver = InitSampler(scene_env.scene).resolver
-    obj = next(arg.text for atom in atoms(starts.target.goal) for arg in atom.args
-               if isinstance(arg, Name) and arg.text not in EFFECTOR_NAMES
-               and arg.text in scene_env.scene.index.objects)
+    obj = moved_object(starts.target.goal, scene_env.scene)
+    if obj is None:
+        sys.exit(f"error: the goal of {args.stage} names no object to hold")
     place = resolver.place(Name(obj))
     held = grasped_test(resolver, place)
     _, _, left, right = resolver.gripper()
     pads = left | right
     finger = resolver.finger_qpos_adr()
-    if args.middle is not None and args.middle <= 0:
-        sys.exit(f"error: --middle must be > 0 (m), got {args.middle}")
     eef = scene_env.scene.index.eef_site_id
     steps = args.steps or starts.stage.horizon
     rng = np.random.default_rng(args.seed)
-    rows: list[tuple[list[float], bool]] = []
-    split: dict[bool, list[bool]] = {True: [], False: []}  # hand near the axis: lost or not
+    rows: list[tuple[list[float], bool, bool]] = []  # features, hand near the axis, lost
     unheld = 0
     for i in range(args.episodes):
         starts.reset(i, rng)
@@ -80,17 +79,16 @@ def main() -> None:
         features = grasp_features(data, place, pads, finger)
         in_middle = args.middle is not None and near_axis(
             data, place.box.body, data.site_xpos[eef], args.middle)
-        rows.append((features, slipped(scene_env, still, held, steps)))
-        split[in_middle].append(rows[-1][1])
-    kept = np.array([f for f, lost in rows if not lost])
-    lost = np.array([f for f, lost in rows if lost])
+        rows.append((features, in_middle, slipped(scene_env, still, held, steps)))
+    kept = np.array([f for f, _, lost in rows if not lost])
+    lost = np.array([f for f, _, lost in rows if lost])
     parts = "; ".join(
         f"{name}: kept {median(kept, j)}, lost {median(lost, j)}"
         for j, name in enumerate(FEATURES))
     report(f"- {args.run}, checkpoint {starts.checkpoint.name} ({starts.steps:,} env steps), "
            f"{args.stage} from {starts.description}, {args.episodes} starts ({unheld} not "
            f"holding {obj}), arm still {steps} steps: kept {len(kept)}, lost {len(lost)}; "
-           f"medians {parts}{middle_split(args.middle, split)}", args.out,
+           f"medians {parts}{middle_split(args.middle, rows)}", args.out,
            "benchmarks/grasp_slip.py")
 
 
@@ -126,13 +124,15 @@ def near_axis(data: Any, body: int, point: np.ndarray, half: float) -> bool:
     return bool(np.all(np.abs(local[:2]) <= half))
 
 
-def middle_split(half: float | None, split: dict[bool, list[bool]]) -> str:
+def middle_split(half: float | None, rows: list[tuple[list[float], bool, bool]]) -> str:
     """The kept and lost starts with the hand within ``half`` of the axis and beyond it."""
     if half is None:
         return ""
     return "; " + "; ".join(
-        f"hand {where} {half} m of the axis: kept {lost.count(False)}, lost {lost.count(True)}"
-        for where, lost in (("within", split[True]), ("beyond", split[False])))
+        f"hand {where} {half} m of the axis: "
+        f"kept {sum(not lost for _, near, lost in rows if near == inside)}, "
+        f"lost {sum(lost for _, near, lost in rows if near == inside)}"
+        for where, inside in (("within", True), ("beyond", False)))
 
 
 def median(values: np.ndarray, j: int) -> str:

@@ -12,7 +12,7 @@ from typing import Any
 from leacl.plan import Plan, instantiate
 from leacl.sim.predicates import grasped_test
 from leacl.sim.samplers.sampler import InitSampler
-from leacl.spec.model import Name, atoms
+from leacl.spec.model import Formula, Name, atoms
 from leacl.spec.vocabulary import EFFECTOR_NAMES
 from leacl.train.chain import ChainedEvaluator
 from leacl.train.checkpoint import load_run
@@ -53,10 +53,15 @@ def held_tests(stages: list[Stage], scene: Any
     """Per subtask: the object it moves (the first object its goal names, the hand aside;
     None when it names none) and a test of whether the hand holds it in a state's data."""
     resolver = InitSampler(scene).resolver
-    moved = [next((arg.text for atom in atoms(instantiate(stage.subtask).goal)
-                   for arg in atom.args if isinstance(arg, Name)
-                   and arg.text not in EFFECTOR_NAMES and arg.text in scene.index.objects),
-                  None) for stage in stages]
+    moved = [moved_object(instantiate(stage.subtask).goal, scene) for stage in stages]
     tests = [None if obj is None else grasped_test(resolver, resolver.place(Name(obj)))
              for obj in moved]
     return moved, tests
+
+
+def moved_object(goal: Formula, scene: Any) -> str | None:
+    """The object ``goal`` moves: the first object of ``scene`` it names, the hand aside (None
+    when it names none)."""
+    return next((arg.text for atom in atoms(goal) for arg in atom.args
+                 if isinstance(arg, Name) and arg.text not in EFFECTOR_NAMES
+                 and arg.text in scene.index.objects), None)
