@@ -328,7 +328,7 @@ class VirtualSite:
     """A named place on a fixture or object that stock LIBERO's XML does not name but LIBERO+
     predicates target (the drawer handles, the microwave handle, the stove knob, the moka pot's
     handle, the ketchup bottle's grasp region), a grasp needs (the white-yellow mug's handle) or a
-    placement aims at (the plate's middle).
+    placement or a grasp aims at (the plate's and the white bowl's middles).
 
     The LIBERO+ authors added these as XML sites in their LIBERO fork; we keep the assets
     untouched and define the sites as data: the owning body (without the `<entity>_` prefix),
@@ -368,6 +368,14 @@ VIRTUAL_SITES: tuple[VirtualSite, ...] = (
     # above close across the loop (a hand holding the mug there is beside it, not over it).
     VirtualSite("moka_pot", "handle_region", "main", (0.0, 0.064, 0.03), (0.0066, 0.03, 0.035)),
     VirtualSite("ketchup", "grasp_region", "main", (0.0, 0.035, 0.0), (0.02, 0.025, 0.018)),
+    # The white bowl's middle (8 cm across, 3.5 cm tall, origin at its base): the hand over
+    # its axis, the fingers closed on its wall across its middle. Of 40 kept lift end states
+    # held still, those with the hand in this box at the grasp kept the bowl 19 of 19 times,
+    # the others (grasps across a chord or on the rim) lost it 14 of 21 times (docs/plans.md,
+    # "Where the bowl is grasped"). A place to aim the hand at, not a grasp pose: the open hand
+    # does not fit round the bowl, so the samplers still build holds by the rim.
+    VirtualSite("white_bowl", "center_region", "main", (0.0, 0.0, 0.015), (0.018, 0.018, 0.02),
+                grip=False),
     VirtualSite("white_yellow_mug", "handle_region", "main", (0.055, 0.0, 0.072),
                 (0.01, 0.0088, 0.015)),
     # The plate's middle: a 3 x 3 cm box from the plate's origin up 2 cm (its floor's top is

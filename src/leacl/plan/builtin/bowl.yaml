@@ -42,8 +42,8 @@ subtasks:
   - {d: 0.0, r: 0.7}
   - {d: 0.0, r: 1.0}
 - name: grasp_bowl
-  text: close the fingers on the bowl's rim
-  goal: (Grasp white_bowl_1 ?a)
+  text: close the fingers across the middle of the bowl
+  goal: (Grasp white_bowl_1_center_region ?a)  # the hand over the bowl's axis: off-centre grasps slip (docs/plans.md, "Where the bowl is grasped")
   init:
   - (Reach robot0_gripper white_bowl_1 0.05)
   start: previous

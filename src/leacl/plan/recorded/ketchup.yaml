@@ -16,27 +16,29 @@ subtasks:
   horizon: 100
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
-    doc: how close the gripper must get to the ketchup's grasp region (m)
+    doc: goal distance tolerance between gripper and ketchup grasp region (m)
   - name: r
     low: 0.05
     high: 1.0
     easy: low
     sets: init
-    doc: how far from the ketchup's grasp region the gripper may start (m)
+    doc: start distance bound of the gripper from the ketchup grasp region (m)
   ladder:
-  - d: 0.2
-    r: 0.25
-  - d: 0.15
-    r: 0.3
-  - d: 0.1
-    r: 0.4
-  - d: 0.07
-    r: 0.55
-  - d: 0.04
+  - d: 0.25
+    r: 0.05
+  - d: 0.18
+    r: 0.1
+  - d: 0.12
+    r: 0.2
+  - d: 0.08
+    r: 0.35
+  - d: 0.05
+    r: 0.5
+  - d: 0.03
     r: 0.75
   - d: 0.02
     r: 1.0
@@ -53,26 +55,30 @@ subtasks:
     high: 1.0
     easy: low
     sets: goal
-    doc: required gripper closure on the ketchup's grasp region (fraction, 1 = real grasp)
+    doc: required gripper closure on the ketchup grasp region (fraction, 1 = real grasp)
   - name: r
-    low: 0.02
-    high: 0.05
+    low: 0.03
+    high: 1.0
     easy: low
     sets: init
-    doc: how far from the ketchup's grasp region the gripper may start (m)
+    doc: start distance bound of the gripper from the ketchup grasp region (m)
   ladder:
   - a: 0.2
-    r: 0.02
-  - a: 0.4
-    r: 0.025
-  - a: 0.6
     r: 0.03
-  - a: 0.8
-    r: 0.04
-  - a: 1.0
+  - a: 0.35
     r: 0.05
+  - a: 0.5
+    r: 0.1
+  - a: 0.65
+    r: 0.2
+  - a: 0.8
+    r: 0.4
+  - a: 0.9
+    r: 0.7
+  - a: 1.0
+    r: 1.0
 - name: lift_ketchup
-  text: Lift ketchup_1 off living_room_table.
+  text: Lift ketchup_1 off the living_room_table.
   goal: (Lift ketchup_1 living_room_table ?h)
   init:
   - (Grasp ketchup_1_grasp_region)
@@ -81,16 +87,18 @@ subtasks:
   hold: 10
   params:
   - name: h
-    low: 0.0
-    high: 0.15
+    low: -0.01
+    high: 0.1
     easy: low
     sets: goal
-    doc: height of the ketchup's bottom above the table top (m)
+    doc: height of the ketchup bottom above the table top (m)
   ladder:
   - h: 0.0
+  - h: 0.01
   - h: 0.02
-  - h: 0.04
-  - h: 0.06
+  - h: 0.035
+  - h: 0.05
+  - h: 0.065
   - h: 0.08
   - h: 0.1
 - name: carry_ketchup_over_basket
@@ -100,83 +108,116 @@ subtasks:
   init:
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
-  horizon: 160
+  horizon: 150
   params:
   - name: d
-    low: 0.01
+    low: 0.02
     high: 0.3
     easy: high
     sets: goal
-    doc: xy tolerance of the held ketchup from the basket's inside (m)
+    doc: xy tolerance of the held ketchup from the basket contain region (m)
   - name: z
-    low: 0.1
+    low: 0.15
     high: 0.5
     easy: high
     sets: goal
-    doc: 3-D tolerance of the held ketchup from the basket's inside (m)
+    doc: 3-D tolerance of the held ketchup from the basket contain region (m)
   - name: r
-    low: 0.05
+    low: 0.08
     high: 1.0
     easy: low
     sets: init
-    doc: how far from the basket's inside the held ketchup may start (m)
+    doc: start distance bound of the held ketchup from the basket contain region (m)
   ladder:
+  - d: 0.3
+    r: 0.08
+    z: 0.5
   - d: 0.2
-    r: 0.2
-    z: 0.35
-  - d: 0.15
-    r: 0.3
+    r: 0.15
+    z: 0.4
+  - d: 0.12
+    r: 0.25
     z: 0.3
-  - d: 0.1
+  - d: 0.08
     r: 0.4
     z: 0.25
-  - d: 0.07
-    r: 0.55
+  - d: 0.05
+    r: 0.6
     z: 0.2
-  - d: 0.04
-    r: 0.75
+  - d: 0.03
+    r: 0.8
     z: 0.17
   - d: 0.02
     r: 1.0
     z: 0.15
 - name: lower_ketchup_into_basket
-  text: Lower ketchup_1 into basket_1_contain_region while still holding it.
-  goal: (Proximity ketchup_1 basket_1_contain_region ?z)
+  text: Lower the held ketchup_1 down into basket_1_contain_region.
+  goal: "(And\n  (Align ketchup_1 basket_1_contain_region ?d)\n  (Proximity ketchup_1 basket_1_contain_region\
+    \ ?z))"
   init:
   - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 100
   params:
-  - name: z
-    low: 0.01
-    high: 0.1
+  - name: d
+    low: 0.02
+    high: 0.15
     easy: high
     sets: goal
-    doc: 3-D tolerance of the held ketchup from the basket's inside (m)
+    doc: xy tolerance of the held ketchup from the basket contain region (m)
+  - name: z
+    low: 0.02
+    high: 0.2
+    easy: high
+    sets: goal
+    doc: 3-D tolerance of the held ketchup from the basket contain region (m)
   - name: r
     low: 0.05
-    high: 0.2
+    high: 1.0
     easy: low
     sets: init
-    doc: how far from the basket's inside the held ketchup may start (m)
+    doc: start distance bound of the held ketchup from the basket contain region (m)
   ladder:
-  - r: 0.07
+  - d: 0.12
+    r: 0.05
+    z: 0.18
+  - d: 0.09
+    r: 0.1
+    z: 0.14
+  - d: 0.07
+    r: 0.15
+    z: 0.1
+  - d: 0.05
+    r: 0.25
+    z: 0.07
+  - d: 0.04
+    r: 0.4
     z: 0.05
-  - r: 0.08
-    z: 0.04
-  - r: 0.1
+  - d: 0.03
+    r: 0.7
     z: 0.03
-  - r: 0.12
+  - d: 0.02
+    r: 1.0
     z: 0.02
-  - r: 0.14
-    z: 0.015
-  - r: 0.15
-    z: 0.01
-- name: release_ketchup
-  text: Open the gripper so that ketchup_1 stays inside basket_1_contain_region.
+- name: release_ketchup_in_basket
+  text: Release ketchup_1 so that it stays in basket_1_contain_region.
   goal: (PlaceIn ketchup_1 basket_1_contain_region)
-  init: []
+  init:
+  - (Proximity ketchup_1 basket_1_contain_region ?r)
   start: previous
   horizon: 60
-  params: []
-  ladder: []
+  params:
+  - name: r
+    low: 0.03
+    high: 1.0
+    easy: low
+    sets: init
+    doc: start distance bound of the held ketchup from the basket contain region (m)
+  ladder:
+  - r: 0.03
+  - r: 0.05
+  - r: 0.1
+  - r: 0.2
+  - r: 0.4
+  - r: 0.7
+  - r: 1.0
