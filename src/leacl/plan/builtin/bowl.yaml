@@ -55,7 +55,7 @@ subtasks:
     high: 1.0
     easy: low
     sets: goal
-    doc: gripper closure required inside the bowl's box (1 = both pads touch the bowl)
+    doc: gripper closure required with the hand over the bowl's middle (1 = both pads touch the bowl)
   ladder:
   - {a: 0.6}
   - {a: 0.8}
