@@ -167,6 +167,20 @@ def test_a_subtask_hold_defaults_to_one_round_trips_and_must_fit_the_horizon(dra
     assert problem.startswith("subtasks[0].hold") and "horizon" in problem, problem
 
 
+def test_a_subtask_gripper_defaults_to_free_round_trips_and_is_checked(drawer_data, tmp_path):
+    assert all(s.spec.gripper == "free" for s in plan_from_dict(drawer_data).subtasks)
+    assert all("gripper" not in s for s in yaml.safe_load(
+        dump_plan(plan_from_dict(drawer_data)))["subtasks"])
+    last = {**drawer_data["subtasks"][-1], "gripper": "closed"}
+    closed = plan_from_dict({**drawer_data, "subtasks": [*drawer_data["subtasks"][:-1], last]})
+    reloaded = load_plan(save_plan(closed, tmp_path / "plan.yaml"))
+    assert [s.spec.gripper for s in reloaded.subtasks][-1] == "closed"
+    bad = {**last, "gripper": "shut"}
+    (problem,) = problems_of({**drawer_data, "subtasks": [*drawer_data["subtasks"][:-1], bad]})
+    where = f"subtasks[{len(drawer_data['subtasks']) - 1}].gripper"
+    assert problem.startswith(where) and "'free' or 'closed'" in problem, problem
+
+
 def test_plans_that_carry_objects_get_the_carrying_settings(drawer_data):
     bowl = read_yaml(builtin_plan_for("libero_90/KITCHEN_SCENE7_put_the_white_bowl_on_the_plate"
                                       ".bddl"))

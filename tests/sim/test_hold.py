@@ -190,3 +190,31 @@ def test_an_episode_started_from_a_held_end_state_still_holds():
         assert not holds(env.scene, "(Lift white_bowl_1)")
     finally:
         env.close()
+
+
+def test_a_closed_gripper_keeps_a_held_object_whatever_the_action_says():
+    """``gripper_closed`` (a plan's ``gripper: closed``): actions that open the gripper leave
+    a held bowl in the hand; once the lock is lifted mid-episode the same actions drop it, and
+    the next reset without the option starts unlocked."""
+    from leacl.sim.env import LiberoEnv
+    from leacl.spec.instance import Instance
+
+    env = LiberoEnv("bowl")
+    opening = np.array([0, 0, 0, 0, 0, 0, -1.0])
+    try:
+        lift, _ = parse_formula("(Lift white_bowl_1 0.02)")
+        env.reset(seed=0, options={"instance": Instance(goal=lift, init=(lift,)),
+                                   "gripper_closed": True})
+        assert env.gripper_closed
+        for _ in range(10):
+            env.step(opening)
+        assert holds(env.scene, "(Lift white_bowl_1)"), "the locked gripper let go"
+        assert np.abs(env.scene.controller.gripper_command) == pytest.approx([1.0, 1.0])
+        env.set_gripper_closed(False)
+        for _ in range(10):
+            env.step(opening)
+        assert not holds(env.scene, "(Lift white_bowl_1)"), "the unlocked gripper still holds"
+        env.reset(seed=0, options={"instance": Instance(goal=lift, init=(lift,))})
+        assert not env.gripper_closed
+    finally:
+        env.close()

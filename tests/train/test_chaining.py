@@ -30,6 +30,9 @@ class CountingEnv:
     def set_goal_encoding(self, values):
         self.encoding = np.asarray(values, dtype=np.float32)
 
+    def set_gripper_closed(self, closed):
+        self.gripper_closed = closed
+
     def step(self, action):
         self.t += 1
         obs = np.concatenate([[self.t], self.encoding]).astype(np.float32)
@@ -177,3 +180,27 @@ def test_a_subtask_with_hold_switches_after_its_goal_held_that_many_steps_in_a_r
                          holds=[3, 1])
     assert ep.switch_steps == [8, 10]
     assert ep.reached == 2
+
+
+def test_each_subtask_runs_with_its_own_gripper_setting():
+    """``grips``: the env's gripper lock follows the subtask the chain is conditioned on, from
+    the first step, forward switches and recoveries alike."""
+    env = CountingEnv(target_at=None, horizon=30)
+    codes = [np.eye(3, dtype=np.float32)[i][:2] for i in range(3)]
+    locked_at: list[tuple[int, bool]] = []
+
+    def policy(obs):
+        locked_at.append((env.t + 1, env.gripper_closed))
+        return np.zeros(7)
+
+    goals = [lambda t: t >= 3, lambda t: t >= 6 and t < 10, lambda t: False]
+    starts = [lambda t: True, lambda t: True, lambda t: t < 10]
+    chained_episode(env, policy, np.zeros(3, np.float32), goals, codes, 20, starts=starts,
+                    recover_after=2, grips=[False, True, False])
+    seen = dict(locked_at)
+    assert not seen[1] and not seen[3]  # subtask 0 (free) until its goal holds at step 3
+    assert seen[4] and seen[6]  # subtask 1 (closed) from step 4
+    assert not seen[7]  # subtask 2 (free) after subtask 1's goal held at step 6
+    # Subtask 2's start fails from step 10: after 2 steps the chain goes back to subtask 1,
+    # whose goal no longer holds, and the gripper is closed again.
+    assert seen[13] and seen[20]

@@ -6,8 +6,9 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 
-from leacl.plan import builtin_plan_for, load_plan
+from leacl.plan import builtin_plan_for, dump_plan, load_plan, plan_from_dict
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.stages import GoalEncoder, stages_for
@@ -161,3 +162,10 @@ def test_constructed_starts_are_counted_and_reported(plan):
     restored.load_state_dict(json.loads(json.dumps(cur.state_dict())), cur.buffers_arrays())
     assert restored.records[0].constructed == 3
     assert restored.metrics()["starts_constructed/reach_handle"] == pytest.approx(0.3)
+
+
+def test_a_subtask_with_a_closed_gripper_gets_episodes_that_say_so(plan):
+    data = yaml.safe_load(dump_plan(plan))
+    data["subtasks"][1]["gripper"] = "closed"
+    cur = make(plan_from_dict(data))
+    assert [cur.episode_for(k, None).gripper_closed for k in (0, 1)] == [False, True]

@@ -1,16 +1,17 @@
-"""The plan's grasp rule and control mode reach every env a run builds: training, stage checks,
-chains."""
+"""The plan's grasp rule, control mode and gripper settings reach every env a run builds:
+training, stage checks, chains."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from leacl.plan import builtin_plan_for, load_plan
+from leacl.plan import builtin_plan_for, instantiate, load_plan
 from leacl.sim.env import LiberoEnv
 from leacl.sim.robot import ArmStops
 from leacl.sim.samplers import sampler_for
 from leacl.train.chain import ChainedEvaluator
-from leacl.train.episode_env import EnvArgs
+from leacl.train.episode_env import EnvArgs, EpisodeSpec
 from leacl.train.stages import GoalEncoder, stages_for
 
 pytestmark = pytest.mark.sim
@@ -35,6 +36,12 @@ def test_a_pick_and_place_plans_envs_pinch_and_act_top_down():
             assert libero_env.wrist.margin == 0.3
             elbow = scene.model.joint(scene.index.arm_joint_names[3]).id
             assert scene.model.jnt_range[elbow][1] == pytest.approx(-0.0698 - 0.7, abs=1e-3)
+        for closed in (True, False):  # a training episode's spec sets its gripper lock
+            first = instantiate(stages[0].subtask)
+            env.queue_episode(EpisodeSpec(first, np.zeros(4, np.float32), 10, 0,
+                                          gripper_closed=closed))
+            env.reset(seed=0)
+            assert env.unwrapped.gripper_closed is closed
     finally:
         evaluator.close()
         env.close()

@@ -317,16 +317,16 @@ def _pydantic_problem(error: Mapping[str, Any]) -> str:
 
 def dump_plan(plan: Plan | PlanSpec) -> str:
     """The plan as YAML text, keys in schema order (stable, so plans diff cleanly); every key
-    is written except `grasp`, `control` and a subtask's `hold` and `budget` at their defaults
-    (`contact`, `pose`, 1, 1)."""
+    is written except `grasp`, `control` and a subtask's `hold`, `budget` and `gripper` at their
+    defaults (`contact`, `pose`, 1, 1, `free`)."""
     spec = plan.spec if isinstance(plan, Plan) else plan
     data = spec.model_dump(mode="json", exclude_defaults=False)
     for key, default in (("grasp", "contact"), ("control", "pose")):
         if data[key] == default:
             del data[key]
     for sub in data["subtasks"]:
-        for key in ("hold", "budget"):
-            if sub[key] == 1:
+        for key, default in (("hold", 1), ("budget", 1), ("gripper", "free")):
+            if sub[key] == default:
                 del sub[key]
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
 

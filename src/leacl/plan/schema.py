@@ -47,6 +47,10 @@ class SubtaskSpec(_Strict):
         default=1.0, gt=0, le=100, description="the subtask's weight when the training steps "
         "left are shared among the subtasks left: a stage may train for weight / (sum of the "
         "weights left) of them before its budget ends it (docs/training.md, 'Stage budgets')")
+    gripper: Literal["free", "closed"] = Field(
+        default="free", description="free: the policy's last action number opens or closes the "
+        "gripper; closed: every step of this subtask commands it closed, for a subtask that "
+        "carries a held object and must not let go of it (docs/plans.md, 'Gripper closed')")
     params: list[ParamSpec] = Field(default_factory=list)
     ladder: list[dict[str, float]] = Field(
         default_factory=list, description="parameter vectors ordered easiest to the target")

@@ -35,7 +35,8 @@ from leacl.spec.instance import Instance
 GoalFn = Callable[[Scene], bool]
 """Success test on the current scene state; the predicates engineer provides fast ones."""
 
-RESET_OPTIONS = frozenset({"sim_state", "instance", "goal_fn", "goal_encoding", "shaping"})
+RESET_OPTIONS = frozenset({"sim_state", "instance", "goal_fn", "goal_encoding", "shaping",
+                           "gripper_closed"})
 
 
 def stock_goal(scene: Scene) -> bool:
@@ -126,6 +127,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps = 0
         self._shaping: tuple[float, Any] | None = None  # (weight, potential) of this episode
         self._potential_value = 0.0
+        self.gripper_closed = False
+        """Whether each step commands the gripper closed, whatever the action's last number
+        (a plan's ``gripper: closed``; :meth:`set_gripper_closed`)."""
 
     # ----------------------------------------------------------------------------- gym API
     def reset(
@@ -142,6 +146,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             ``goal_encoding``: values for the ``goal`` observation slot.
             ``shaping``: weight w of LEAGUE's dense shaping for the instance's goal (0: off):
             each step then pays ``success + w·(γ·φ(s') − φ(s))`` (:mod:`leacl.sim.shaping`).
+            ``gripper_closed``: whether this episode's steps command the gripper closed
+            (default False); :meth:`set_gripper_closed` changes it mid-episode.
 
         The info holds ``is_success`` (the goal already holds) and, with an ``instance``,
         ``start_constructed``: how many of its init literals had to be built (0: the start
@@ -176,6 +182,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             self._potential_value = self._shaping[1](self.scene.data)
         if "goal_encoding" in options:
             self.set_goal_encoding(options["goal_encoding"])
+        self.set_gripper_closed(bool(options.get("gripper_closed", False)))
         self._steps = 0
         info: dict[str, Any] = {"is_success": bool(self.goal_fn(self.scene))}
         if built is not None:
@@ -189,6 +196,9 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"{self.control!r}, got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
+        if self.gripper_closed:
+            action = action.copy()
+            action[-1] = 1.0
         data = self.scene.data
         action = pose_action(self.control, action, data.site_xmat[self.scene.index.eef_site_id],
                              self.wrist.yaw_room(data))
@@ -237,6 +247,12 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"goal encoding must have {self._goal_encoding.size} values, got {values.size}"
             )
         self._goal_encoding[:] = values
+
+    def set_gripper_closed(self, closed: bool) -> None:
+        """From the next step on, command the gripper closed whatever the action's last number
+        says (True), or as the action says (False). A subtask that carries a held object and
+        must not let go of it (docs/plans.md, "Gripper closed") runs with True."""
+        self.gripper_closed = closed
 
     def set_goal_fn(self, goal_fn: GoalFn | None) -> None:
         """Replace the default success test (``None`` restores the task's own goal)."""

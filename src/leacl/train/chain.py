@@ -52,7 +52,8 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
                     *, record: bool = False,
                     starts: Sequence[Callable[[Any], bool]] | None = None,
                     recover_after: int = 0,
-                    holds: Sequence[int] | None = None) -> ChainedEpisode:
+                    holds: Sequence[int] | None = None,
+                    grips: Sequence[bool] | None = None) -> ChainedEpisode:
     """Run one episode conditioned on subtask k, moving to k+1 once k's goal has held
     ``holds[k]`` steps in a row (its plan's ``hold``; None: 1 each, the step it holds).
 
@@ -71,6 +72,10 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
     slipped back onto the microwave: grasp again); with no such j it stays at k. The patience
     must outlast a release the subtask makes itself (the object falls onto its target and the
     episode ends): 10 steps (0.5 s at 20 Hz) do for the team plans.
+
+    ``grips[k]``: whether subtask k's steps command the gripper closed (its plan's ``gripper:
+    closed``; `env.set_gripper_closed` is called whenever the chain conditions on a subtask,
+    from the first step on); None leaves the env's setting alone.
     """
     k, frames, switches, t, furthest, recoveries, lost = 0, [], [], 0, 0, 0, 0
     streak = 0  # steps in a row subtask k's goal has held
@@ -85,11 +90,15 @@ def chained_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: n
     def condition_on(j: int) -> None:
         env.set_goal_encoding(codes[j])
         obs[env.layout["goal"]] = codes[j]
+        if grips is not None:
+            env.set_gripper_closed(grips[j])
 
     def recovery_target(starts: Sequence[Callable[[Any], bool]]) -> int | None:
         return next((j for j in range(k - 1, -1, -1)
                      if starts[j](env.scene.data) and not goals[j](env.scene.data)), None)
 
+    if grips is not None:
+        env.set_gripper_closed(grips[0])
     for t in range(1, horizon + 1):
         obs, _, terminated, truncated, _ = env.step(policy(obs))
         if record:
@@ -162,6 +171,7 @@ class ChainedEvaluator:
                        for s in stages]
         self.codes = [encoder.encode(k, s.subtask.target_params) for k, s in enumerate(stages)]
         self.holds = [s.hold for s in stages]
+        self.grips = [s.gripper_closed for s in stages]
         self.init_states = (self.env.init_states if self.env.init_states is not None
                             else [self.env.get_sim_state()])
 
@@ -194,7 +204,8 @@ class ChainedEvaluator:
                 obs = env._observe()
             yield chained_episode(env, policy, obs, self.goals, self.codes, self.horizon,
                                   starts=self.starts, record=e < record,
-                                  recover_after=recover_after, holds=self.holds)
+                                  recover_after=recover_after, holds=self.holds,
+                                  grips=self.grips)
 
     def success_rate(self, policy: Callable[[np.ndarray], np.ndarray], n: int, seed: int, *,
                      exact_starts: bool = True, recover_after: int = 0) -> float:

@@ -185,7 +185,8 @@ class Curriculum:
             sim_state = pool[self.start_index(len(pool))]
         at_target = values == stage.subtask.target_params
         return EpisodeSpec(instance, self.encoder.encode(k, values), stage.horizon, k, task_id,
-                           sim_state, values, at_target, self.shaping, stage.hold)
+                           sim_state, values, at_target, self.shaping, stage.hold,
+                           stage.gripper_closed)
 
     def start_index(self, n: int) -> int:
         """Index into a start buffer of ``n`` states (oldest first) for the next start: uniform

@@ -84,6 +84,7 @@ class EpisodeSpec:
     at_target: bool = False  # the stage's real target parameters (not an easier rung)
     shaping: float = 0.0  # LEAGUE's dense shaping weight (0: sparse success reward only)
     hold: int = 1  # steps in a row the goal must hold for the episode to succeed
+    gripper_closed: bool = False  # every step commands the gripper closed (plan key gripper)
 
 
 class EpisodeEnv(gym.Wrapper):
@@ -110,7 +111,8 @@ class EpisodeEnv(gym.Wrapper):
         if self.current is None:
             raise RuntimeError("no episode queued: call queue_episode(spec) before reset()")
         spec = self.current
-        merged: dict[str, Any] = {"instance": spec.instance, "goal_encoding": spec.goal_encoding}
+        merged: dict[str, Any] = {"instance": spec.instance, "goal_encoding": spec.goal_encoding,
+                                  "gripper_closed": spec.gripper_closed}
         if spec.sim_state is not None:
             merged["sim_state"] = spec.sim_state
         if spec.shaping:

@@ -36,6 +36,11 @@ class Stage:
         return self.subtask.spec.hold
 
     @property
+    def gripper_closed(self) -> bool:
+        """Whether the stage's steps command the gripper closed (plan key ``gripper``)."""
+        return self.subtask.spec.gripper == "closed"
+
+    @property
     def budget(self) -> float:
         """The stage's weight in sharing the training steps left among the stages left."""
         return self.subtask.spec.budget
