@@ -325,9 +325,9 @@ def dump_plan(plan: Plan | PlanSpec) -> str:
         if data[key] == default:
             del data[key]
     for sub in data["subtasks"]:
-        for key, default in (("hold", 1), ("budget", 1), ("gripper", "free")):
-            if sub[key] == default:
-                del sub[key]
+        for field, unset in (("hold", 1), ("budget", 1), ("gripper", "free")):
+            if sub[field] == unset:
+                del sub[field]
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
 
 
