@@ -67,7 +67,6 @@ subtasks:
   init:
   - (Grasp white_bowl_1)
   start: previous
-  gripper: closed  # the bowl stays in the hand: the policy's opening command does nothing here (docs/plans.md, "Gripper closed")
   horizon: 50
   hold: 10  # the bowl must stay up 0.5 s: a pinch that slips does not count
   params:
@@ -87,7 +86,6 @@ subtasks:
   init:
   - (Grasp white_bowl_1)
   start: previous
-  gripper: closed  # the bowl stays in the hand: the policy's opening command does nothing here (docs/plans.md, "Gripper closed")
   horizon: 100
   params:
   - name: d
@@ -115,7 +113,6 @@ subtasks:
   init:
   - (Lift white_bowl_1 plate_1 0.15)  # held high: carry_bowl's end states already are
   start: previous
-  gripper: closed  # the bowl stays in the hand: the policy's opening command does nothing here (docs/plans.md, "Gripper closed")
   horizon: 60
   params:
   - name: z
