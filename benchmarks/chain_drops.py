@@ -7,11 +7,12 @@ in the same subtask (for a placing subtask this counts its releases too). Per su
 drops, how many came within `scripted_starts.AT_LIMIT` (and within 0.05 rad) of the wrist's
 (``robot0_joint7``) or elbow's (``robot0_joint4``) stop in the 10 steps before, how many came
 within `OPENED_BEFORE` steps of an action that commands the gripper open (its last number < 0:
-the policy let go), the median hand height at the drop, and the median steps into the
-subtask. Tells whether a joint at a stop at the end of a failed chain came before the drop (a
-cause) or after it (the arm wandering without the object), and whether a drop was a slip or
-the policy's own opening. ``--close NAMES`` runs those subtasks with every gripper command
-replaced by "closed" (what a plan's ``gripper: closed`` does, here on a policy that may have
+the policy let go; in a subtask run with the gripper closed the command sent is "closed"), the
+median hand height at the drop, and the median steps into the subtask. Tells whether a joint at
+a stop at the end of a failed chain came before the drop (a cause) or after it (the arm
+wandering without the object), and whether a drop was a slip or the policy's own opening.
+Subtasks run with the gripper closed where the run's plan says ``gripper: closed`` and, with
+``--close NAMES``, in those too (the evaluator's own setting, here on a policy that may have
 been trained without it).
 
     python3 benchmarks/chain_drops.py benchmarks/results/bowl_proof_run19_run --episodes 40
@@ -47,9 +48,11 @@ def main() -> None:
     args = parser.parse_args()
     stages, run_policy, evaluator = chained_run(args.run)
     names = [stage.name for stage in stages]
-    closed = {name for name in args.close.split(",") if name}
-    if closed - set(names):
-        parser.error(f"--close: no subtask {sorted(closed - set(names))}; the run has {names}")
+    asked = {name for name in args.close.split(",") if name}
+    if asked - set(names):
+        parser.error(f"--close: no subtask {sorted(asked - set(names))}; the run has {names}")
+    evaluator.grips = [stage.gripper_closed or stage.name in asked for stage in stages]
+    closed = {stage.name for stage, grip in zip(stages, evaluator.grips, strict=True) if grip}
     greedy = greedy_policy(run_policy)
     scene = evaluator.env.scene
     model, data = scene.model, scene.data
@@ -74,10 +77,7 @@ def main() -> None:
                              min(commands, default=1.0) < 0.0))
         last.update(stage=k, holding=holding, steps_in=steps_in)
         action = greedy(obs)
-        if names[k] in closed:
-            action = action.copy()
-            action[-1] = 1.0
-        commands.append(float(action[-1]))
+        commands.append(1.0 if evaluator.env.gripper_closed else float(action[-1]))
         return action
 
     successes = 0
