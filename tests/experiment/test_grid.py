@@ -124,6 +124,26 @@ def test_the_ray_executor_runs_the_same_cells(tmp_path):
     assert run_grid(spec, root) == []  # finished: nothing to run
 
 
+@pytest.mark.sim
+def test_a_cell_with_settings_but_no_checkpoint_trains_afresh_and_keeps_the_old_folder(tmp_path):
+    # As a grid cloned from git (checkpoints are not committed) or a cell killed before its
+    # first checkpoint: resuming is impossible, so the cell starts over without deleting anything.
+    from leacl.experiment.runner import run_grid
+    from leacl.train.config import TrainConfig
+
+    spec = tiny_grid(methods=("human",))
+    root = tmp_path / "grid"
+    open_grid(root, spec, resume=False)
+    stale = root / "cells" / "drawer" / "human-s0" / "run"
+    stale.mkdir(parents=True)
+    TrainConfig(plan="elsewhere.yaml", out=str(stale)).save(stale / "config.yaml")
+    results = run_grid(spec, root)
+    assert [(r.cell, r.status) for r in results] == [("drawer/human-s0", "done")], results
+    assert (stale / "eval_seed0_n2.json").is_file() and (stale / "final" / "model.zip").is_file()
+    kept = stale.with_name("run.unresumable-1") / "config.yaml"
+    assert TrainConfig.load(kept).plan == "elsewhere.yaml"
+
+
 def test_each_method_trains_on_the_plan_of_its_row(tmp_path):
     from leacl.experiment.cell import plan_for
     from leacl.experiment.grid import Cell

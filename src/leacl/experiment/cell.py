@@ -96,19 +96,40 @@ def run_cell(cell: Cell, spec: GridSpec, root: Path) -> CellResult:
 def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
                    settings: dict[str, Any]) -> list[str] | None:
     """The ``leacl train`` arguments that bring ``run`` to ``budget`` env steps: a new run, a
-    resume of a killed one (extended when the budget grew), or None when it is finished."""
-    if not (run / "config.yaml").is_file():
-        sets = [arg for k, v in settings.items()
-                for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
-        return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
-                str(budget), "--out", str(run), *sets]
-    from leacl.train.config import TrainConfig
+    resume of a killed one (extended when the budget grew), or None when it is finished.
 
-    configured = TrainConfig.load(run / "config.yaml").steps
-    if (run / "final" / "model.zip").is_file() and _steps_done(run) >= budget:
-        return None
-    return ["train", "--resume", str(run), *(["--steps", str(budget)] if budget > configured
-                                             else [])]
+    A run directory with settings but neither a checkpoint nor a final model (killed before its
+    first checkpoint, or a grid cloned without its checkpoints, which git does not keep) cannot be
+    resumed: it is moved aside to ``run.unresumable-<n>`` and the cell trains afresh. A final
+    model without checkpoints is a finished training and is only evaluated."""
+    if (run / "config.yaml").is_file():
+        from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+        from leacl.train.config import TrainConfig
+
+        configured = TrainConfig.load(run / "config.yaml").steps
+        finished = (run / "final" / "model.zip").is_file()
+        ckpt = latest_checkpoint(run)
+        if ckpt is None:
+            if finished:
+                return None
+            _set_aside(run)
+        elif finished and int(read_checkpoint(ckpt)[2]["steps"]) >= budget:
+            return None
+        else:
+            return ["train", "--resume", str(run),
+                    *(["--steps", str(budget)] if budget > configured else [])]
+    sets = [arg for k, v in settings.items()
+            for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
+    return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
+            str(budget), "--out", str(run), *sets]
+
+
+def _set_aside(run: Path) -> Path:
+    """Rename ``run`` to the first free ``run.unresumable-<n>`` beside it (nothing is deleted)."""
+    n = 1
+    while (target := run.with_name(f"{run.name}.unresumable-{n}")).exists():
+        n += 1
+    return run.rename(target)
 
 
 class CellFailure(RuntimeError):
@@ -123,13 +144,6 @@ def _leacl(args: list[str], log: Path) -> None:
         lines = [line for line in log.read_text(encoding="utf-8").splitlines() if line.strip()]
         last = lines[-1].strip() if lines else f"exit code {code}"
         raise CellFailure(f"leacl {args[0]} failed: {last} (log: {log})")
-
-
-def _steps_done(run: Path) -> int:
-    from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
-
-    ckpt = latest_checkpoint(run)
-    return int(read_checkpoint(ckpt)[2]["steps"]) if ckpt is not None else 0
 
 
 def _write_status(folder: Path, data: dict[str, Any]) -> None:
