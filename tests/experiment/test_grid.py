@@ -128,6 +128,8 @@ def test_the_ray_executor_runs_the_same_cells(tmp_path):
 def test_a_cell_with_settings_but_no_checkpoint_trains_afresh_and_keeps_the_old_folder(tmp_path):
     # As a grid cloned from git (checkpoints are not committed) or a cell killed before its
     # first checkpoint: resuming is impossible, so the cell starts over without deleting anything.
+    import shutil
+
     from leacl.experiment.runner import run_grid
     from leacl.train.config import TrainConfig
 
@@ -142,6 +144,20 @@ def test_a_cell_with_settings_but_no_checkpoint_trains_afresh_and_keeps_the_old_
     assert (stale / "eval_seed0_n2.json").is_file() and (stale / "final" / "model.zip").is_file()
     kept = stale.with_name("run.unresumable-1") / "config.yaml"
     assert TrainConfig.load(kept).plan == "elsewhere.yaml"
+
+    # Its final model without checkpoints (a clone of the committed grid) is only evaluated at
+    # the same budget; at a larger one it cannot be extended and trains afresh.
+    shutil.rmtree(stale / "checkpoints")
+    (stale / "eval_seed0_n2.json").unlink()
+    stamp = (stale / "final" / "model.zip").stat().st_mtime_ns
+    assert [r.status for r in run_grid(spec, root)] == ["done"]
+    assert (stale / "final" / "model.zip").stat().st_mtime_ns == stamp
+    bigger = tiny_grid(methods=("human",), steps={"drawer": 512})
+    open_grid(root, bigger, resume=True)
+    (stale / "eval_seed0_n2.json").unlink()
+    assert [r.status for r in run_grid(bigger, root)] == ["done"]
+    assert (stale.with_name("run.unresumable-2") / "final" / "model.zip").is_file()
+    assert (stale / "eval_seed0_n2.json").is_file()
 
 
 def test_each_method_trains_on_the_plan_of_its_row(tmp_path):

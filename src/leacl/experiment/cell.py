@@ -101,7 +101,8 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
     A run directory with settings but neither a checkpoint nor a final model (killed before its
     first checkpoint, or a grid cloned without its checkpoints, which git does not keep) cannot be
     resumed: it is moved aside to ``run.unresumable-<n>`` and the cell trains afresh. A final
-    model without checkpoints is a finished training and is only evaluated."""
+    model without checkpoints is only evaluated when it reached ``budget`` or finished its
+    curriculum; one trained to a smaller budget cannot be extended and is moved aside too."""
     if (run / "config.yaml").is_file():
         from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
         from leacl.train.config import TrainConfig
@@ -110,7 +111,7 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
         finished = (run / "final" / "model.zip").is_file()
         ckpt = latest_checkpoint(run)
         if ckpt is None:
-            if finished:
+            if finished and _final_complete(run, budget):
                 return None
             _set_aside(run)
         elif finished and int(read_checkpoint(ckpt)[2]["steps"]) >= budget:
@@ -122,6 +123,13 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
             for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
     return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
             str(budget), "--out", str(run), *sets]
+
+
+def _final_complete(run: Path, budget: int) -> bool:
+    """Whether ``run``'s final model reached ``budget`` env steps or mastered every subtask."""
+    summary = json.loads((run / "final" / "summary.json").read_text(encoding="utf-8"))
+    return int(summary["steps"]) >= budget or all(
+        stage["done"] and stage["reason"] == "mastered" for stage in summary["stages"])
 
 
 def _set_aside(run: Path) -> Path:
