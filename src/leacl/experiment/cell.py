@@ -114,7 +114,7 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
             if finished and _final_complete(run, budget):
                 return None
             _set_aside(run)
-        elif finished and int(read_checkpoint(ckpt)[2]["steps"]) >= budget:
+        elif finished and _checkpoint_complete(read_checkpoint(ckpt)[2], budget):
             return None
         else:
             return ["train", "--resume", str(run),
@@ -123,6 +123,12 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
             for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
     return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
             str(budget), "--out", str(run), *sets]
+
+
+def _checkpoint_complete(progress: dict[str, Any], budget: int) -> bool:
+    """Whether a checkpoint's progress reached ``budget`` env steps or ended the curriculum
+    (a run that finished early has nothing left to train at a larger budget)."""
+    return int(progress["steps"]) >= budget or bool(progress.get("finished"))
 
 
 def _final_complete(run: Path, budget: int) -> bool:
