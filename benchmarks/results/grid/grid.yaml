@@ -13,6 +13,6 @@ seeds:
 - 3
 - 4
 steps:
-  drawer: 500000
+  drawer: 1000000
 episodes: 1000
 settings: {}

@@ -3,7 +3,7 @@ out: /work/main/benchmarks/results/grid/cells/drawer/leacl-s0/run
 method: leacl
 teacher: ladder-adr
 teacher_hp: {}
-steps: 500000
+steps: 1000000
 seed: 0
 envs: 8
 envs_per_worker: null
