@@ -42,6 +42,7 @@ def test_trivial_subtask_is_mastered_and_chained_evaluation_succeeds(easy_plan, 
     for name in ("config.yaml", "plan.yaml", "history.json", "final/model.zip",
                  "final/summary.json"):
         assert (run / name).is_file(), name
+    assert json.loads((run / "final" / "summary.json").read_text())["finished"] is True
     assert any((run / "tensorboard").rglob("events.out.tfevents*"))
     ev = evaluate_run(run, 3, seed=1)
     assert ev.success_rate == 1.0 and ev.stage_reach_rate == [1.0]

@@ -104,38 +104,25 @@ def _train_command(run: Path, plan: Path, method: str, seed: int, budget: int,
     model without checkpoints is only evaluated when it reached ``budget`` or finished its
     curriculum; one trained to a smaller budget cannot be extended and is moved aside too."""
     if (run / "config.yaml").is_file():
-        from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+        from leacl.train.checkpoint import latest_checkpoint, reached, read_checkpoint
         from leacl.train.config import TrainConfig
 
         configured = TrainConfig.load(run / "config.yaml").steps
-        finished = (run / "final" / "model.zip").is_file()
+        final = run / "final"
         ckpt = latest_checkpoint(run)
-        if ckpt is None:
-            if finished and _final_complete(run, budget):
+        if (final / "model.zip").is_file():
+            progress = (read_checkpoint(ckpt)[2] if ckpt is not None else
+                        json.loads((final / "summary.json").read_text(encoding="utf-8")))
+            if reached(progress, budget):
                 return None
-            _set_aside(run)
-        elif finished and _checkpoint_complete(read_checkpoint(ckpt)[2], budget):
-            return None
-        else:
+        if ckpt is not None:
             return ["train", "--resume", str(run),
                     *(["--steps", str(budget)] if budget > configured else [])]
+        _set_aside(run)
     sets = [arg for k, v in settings.items()
             for arg in ("--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}")]
     return ["train", str(plan), "--method", method, "--seed", str(seed), "--steps",
             str(budget), "--out", str(run), *sets]
-
-
-def _checkpoint_complete(progress: dict[str, Any], budget: int) -> bool:
-    """Whether a checkpoint's progress reached ``budget`` env steps or ended the curriculum
-    (a run that finished early has nothing left to train at a larger budget)."""
-    return int(progress["steps"]) >= budget or bool(progress.get("finished"))
-
-
-def _final_complete(run: Path, budget: int) -> bool:
-    """Whether ``run``'s final model reached ``budget`` env steps or mastered every subtask."""
-    summary = json.loads((run / "final" / "summary.json").read_text(encoding="utf-8"))
-    return int(summary["steps"]) >= budget or all(
-        stage["done"] and stage["reason"] == "mastered" for stage in summary["stages"])
 
 
 def _set_aside(run: Path) -> Path:

@@ -122,6 +122,13 @@ def latest_checkpoint(run_dir: Path, skipped: list[str] | None = None) -> Path |
     return None
 
 
+def reached(progress: Mapping[str, Any], steps: int) -> bool:
+    """Whether a run's recorded progress (a checkpoint's ``progress.json`` or the final
+    ``summary.json``) ended its curriculum or came to ``steps`` env steps: nothing is left to
+    train for a budget of ``steps``."""
+    return bool(progress.get("finished")) or int(progress["steps"]) >= steps
+
+
 def read_checkpoint(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray], dict[str, Any]]:
     curriculum = json.loads((path / "curriculum.json").read_text(encoding="utf-8"))
     with np.load(path / "buffers.npz") as data:

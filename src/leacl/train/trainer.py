@@ -29,7 +29,7 @@ from leacl.fileio import atomic_write_text
 from leacl.plan import dump_plan, load_plan, resolve_plan
 from leacl.train.callbacks import CheckpointCallback, CurriculumCallback, ProgressCallback
 from leacl.train.capacity import check_env_count, cpu_cores, envs_per_worker
-from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
+from leacl.train.checkpoint import latest_checkpoint, reached, read_checkpoint
 from leacl.train.config import TrainConfig
 from leacl.train.curriculum import Curriculum
 from leacl.train.episode_env import EnvArgs
@@ -188,8 +188,7 @@ def _resumable(run_dir: Path, steps: int | None, console: Console) -> tuple[Trai
     config = replace(saved, out=str(run_dir))
     progress = read_checkpoint(ckpt)[2]
     done = int(progress["steps"])
-    finished = (run_dir / "final" / "model.zip").is_file() and (
-        progress.get("finished") or done >= config.steps)
+    finished = (run_dir / "final" / "model.zip").is_file() and reached(progress, config.steps)
     if steps is not None:
         if steps <= done:
             raise ValueError(f"--steps {steps:,} does not extend the run in {run_dir}: it is at "
@@ -218,7 +217,8 @@ def _finish(run_dir: Path, model: PPO, curriculum: Curriculum, checkpoints: Chec
     final = run_dir / "final"
     final.mkdir(parents=True, exist_ok=True)
     save_frozen(final, frozen)
-    summary = {"steps": model.num_timesteps, "stages": [r.as_dict() for r in curriculum.records],
+    summary = {"steps": model.num_timesteps, "finished": curriculum.finished,
+               "stages": [r.as_dict() for r in curriculum.records],
                "encoder_dim": curriculum.encoder.dim, "frozen": sorted(frozen)}
     atomic_write_text(final / "summary.json", json.dumps(summary, indent=2))
     model.save(final / ".model.tmp.zip")  # last: final/model.zip means final/ is complete
