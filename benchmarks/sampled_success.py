@@ -13,17 +13,12 @@ the sampled actions are seeded too.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import torch
 from result_line import report  # benchmarks/result_line.py
-from run_dir import load_run_or_exit  # benchmarks/run_dir.py
+from run_dir import checkpointed_run_or_exit  # benchmarks/run_dir.py
 
-from leacl.train.checkpoint import latest_checkpoint, read_checkpoint
-from leacl.train.curriculum import Curriculum
-from leacl.train.episode_env import EnvArgs
-from leacl.train.evaluate import load_run_policy
 from leacl.train.ppo import fast_distributions
 
 
@@ -36,37 +31,29 @@ def main() -> None:
     args = parser.parse_args()
     if args.episodes < 1:
         parser.error(f"--episodes must be >= 1, got {args.episodes}")
-    config, plan, stages = load_run_or_exit(args.run)
-    ckpt = latest_checkpoint(args.run, [])
-    if ckpt is None:
-        sys.exit(f"error: {args.run} has no complete checkpoint (its start buffers are needed)")
-    state, buffers, progress = read_checkpoint(ckpt)
-    curriculum = Curriculum(stages, teacher=config.teacher, teacher_hp=config.teacher_hp,
-                            seed=0, replay_fraction=0.0, start_buffer=config.start_buffer)
-    policy = load_run_policy(args.run, ckpt)
-    env = EnvArgs.for_plan(plan, max(s.horizon for s in stages), curriculum.encoder.dim,
-                           stops=config.arm_stops).build()
+    run = checkpointed_run_or_exit(args.run)
+    env = run.env_args.build()
     rates: list[str] = []
     with fast_distributions():
-        for k, stage in enumerate(stages):
+        for k, stage in enumerate(run.stages):
             wins = {}
             for deterministic in (True, False):
-                curriculum.load_state_dict(state, buffers)  # the same starts for both modes
+                run.restore()  # the same starts for both modes
                 torch.manual_seed(args.seed)  # the sampled actions, reproducibly
                 wins[deterministic] = 0
                 for i in range(args.episodes):
-                    env.queue_episode(curriculum.episode_for(k, None))
+                    env.queue_episode(run.curriculum.episode_for(k, None))
                     obs, _ = env.reset(seed=args.seed + i)
                     while True:
-                        action = policy.predict(obs, deterministic=deterministic)[0]
+                        action = run.policy.predict(obs, deterministic=deterministic)[0]
                         obs, _, terminated, truncated, info = env.step(action)
                         if terminated or truncated:
                             wins[deterministic] += bool(info.get("is_success"))
                             break
             rates.append(f"{stage.name} {wins[True] / args.episodes:.2f} mean / "
                          f"{wins[False] / args.episodes:.2f} sampled")
-    line = (f"- {args.run}, checkpoint {ckpt.name} ({progress['steps']:,} env steps), "
-            f"{args.episodes} episodes per subtask and mode: " + ", ".join(rates))
+    line = (f"- {args.run}, checkpoint {run.checkpoint.name} ({run.progress['steps']:,} env "
+            f"steps), {args.episodes} episodes per subtask and mode: " + ", ".join(rates))
     report(line, args.out, "benchmarks/sampled_success.py")
 
 
