@@ -117,15 +117,14 @@ def test_joint_potentials_follow_the_joint(tmp_path):
         env.close()
 
 
-def test_a_shaped_step_pays_the_potential_difference_and_success_still_ends_it(bowl):
+def test_a_shaped_step_pays_the_scaled_potential_and_success_still_ends_it(bowl):
     goal = formula("(Reach robot0_gripper white_bowl_1 0.0)")
     phi = potential(bowl, "(Reach robot0_gripper white_bowl_1 0.0)")
     bowl.reset(seed=1, options={"instance": Instance(goal=goal), "shaping": 0.5})
-    before = phi(bowl.scene.data)
     _, reward, terminated, _, info = bowl.step(np.array([0.0, 0.0, -1.0, 0, 0, 0, 0]))
     after = phi(bowl.scene.data)
     assert not info["is_success"] and not terminated
-    assert reward == pytest.approx(0.5 * (GAMMA * after - before)) and reward != 0.0
+    assert reward == pytest.approx(0.5 * (1.0 - GAMMA) * after) and reward > 0.0
     easy = formula("(Reach robot0_gripper white_bowl_1 1.0)")
     bowl.reset(seed=1, options={"instance": Instance(goal=easy), "shaping": 0.5})
     _, reward, terminated, _, info = bowl.step(np.zeros(7))
@@ -135,3 +134,21 @@ def test_a_shaped_step_pays_the_potential_difference_and_success_still_ends_it(b
     assert reward == 0.0
     with pytest.raises(ValueError, match="needs an 'instance'"):
         bowl.reset(seed=1, options={"shaping": 0.5})
+
+
+def test_lingering_beside_the_goal_earns_less_than_reaching_it(bowl):
+    """At weight 1 an episode that never reaches the goal returns, discounted, less than one that
+    succeeds at its first step (reward ≥ 1), and would even with φ = 1 at every step."""
+    goal = formula("(Reach robot0_gripper white_bowl_1 0.0)")
+    phi = potential(bowl, "(Reach robot0_gripper white_bowl_1 0.0)")
+    bowl.reset(seed=1, options={"instance": Instance(goal=goal), "shaping": 1.0})
+    rewards = []
+    truncated = False
+    while not truncated:
+        _, reward, terminated, truncated, _ = bowl.step(np.zeros(7))
+        assert not terminated
+        rewards.append(reward)
+    assert min(rewards) > 0.0 and phi(bowl.scene.data) < 1.0
+    lingering = sum(GAMMA ** t * r for t, r in enumerate(rewards))
+    ceiling = sum(GAMMA ** t * (1.0 - GAMMA) for t in range(len(rewards)))  # φ = 1 throughout
+    assert lingering < ceiling < 1.0

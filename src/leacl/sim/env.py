@@ -126,7 +126,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._steps = 0
         self._shaping: tuple[float, Any] | None = None  # (weight, potential) of this episode
-        self._potential_value = 0.0
         self.gripper_closed = False
         """Whether each step commands the gripper closed, whatever the action's last number
         (a plan's ``gripper: closed``; :meth:`set_gripper_closed`)."""
@@ -144,8 +143,8 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             :meth:`_apply_instance`.
             ``goal_fn``: success test for this episode (else the constructor's).
             ``goal_encoding``: values for the ``goal`` observation slot.
-            ``shaping``: weight w of LEAGUE's dense shaping for the instance's goal (0: off):
-            each step then pays ``success + w·(γ·φ(s') − φ(s))`` (:mod:`leacl.sim.shaping`).
+            ``shaping``: weight w of LEAGUE's dense reward for the instance's goal (0: off):
+            each step then pays ``success + w·(1 − γ)·φ(s')`` (:mod:`leacl.sim.shaping`).
             ``gripper_closed``: whether this episode's steps command the gripper closed
             (default False); :meth:`set_gripper_closed` changes it mid-episode.
 
@@ -179,7 +178,6 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
             if options.get("instance") is None:
                 raise ValueError("reset option 'shaping' needs an 'instance' (its goal is shaped)")
             self._shaping = (weight, self._applier().potential(options["instance"].goal))
-            self._potential_value = self._shaping[1](self.scene.data)
         if "goal_encoding" in options:
             self.set_goal_encoding(options["goal_encoding"])
         self.set_gripper_closed(bool(options.get("gripper_closed", False)))
@@ -216,9 +214,7 @@ class LiberoEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = float(success)
         if self._shaping is not None:
             weight, potential = self._shaping
-            value = potential(self.scene.data)
-            reward += weight * (GAMMA * value - self._potential_value)
-            self._potential_value = value
+            reward += weight * (1.0 - GAMMA) * potential(self.scene.data)
         return obs, reward, success, truncated, info
 
     def render(self) -> np.ndarray | None:

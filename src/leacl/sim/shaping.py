@@ -20,9 +20,13 @@ joint progress) and LEAGUE's per-skill shaping:
 
 with ``close(d) = ½(1 − tanh(10 d)) + ½(1 − tanh(2 d))`` (robosuite's reaching reward and a wide
 term whose slope reaches across the workspace), distances between the eef site and a place's
-centre or between two places' centres, in metres. The trainer rewards
-``success + w · (γ·φ(s') − φ(s))`` (potential-based shaping, which leaves the optimal policy
-unchanged; γ = PPO's discount), so success still ends the episode and is still what pays most.
+centre or between two places' centres, in metres. Each step pays ``success + w·(1 − γ)·φ(s')``
+(γ = PPO's discount): the dense term is paid directly, as LIBERO+'s dense baseline pays its terms,
+so the policy keeps preferring states nearer the goal after its critic has learnt their values
+(potential differences ``γ·φ(s') − φ(s)`` cancel out of the advantages once it has). Its
+discounted sum over any stretch of steps is below ``w`` times that of stopping there with
+success, so for w ≤ 1 lingering short of the goal never out-earns finishing; success still ends
+the episode.
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ from leacl.spec.vocabulary import lookup
 
 Potential = Callable[[mujoco.MjData], float]
 GAMMA = 0.99
-"""The discount of the shaping difference: SB3 PPO's default gamma, which the trainer uses."""
+"""PPO's discount (SB3's default, which the trainer uses): the dense term is scaled by 1 − γ."""
 _LIFT_MARGIN = 0.02
 
 

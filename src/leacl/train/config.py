@@ -73,7 +73,9 @@ class TrainConfig:
     eval_every: int = 10_000
     """Env steps between completion checks of teachers that cannot say they are at the target."""
     shaping_weight: float = 1.0
-    """league only: weight w of the shaping term, reward = success + w·(γ·φ(s') − φ(s))."""
+    """league only: weight w of the dense term, reward = success + w·(1 − γ)·φ(s') per step
+    (docs/training.md, "LEAGUE's dense rewards"); above 1, lingering near the goal can out-earn
+    reaching it."""
     replay_fraction: float = 0.1
     """Share of resets that replay an earlier subtask at its target, against forgetting."""
     handoff_weight: float = 0.0
