@@ -64,6 +64,10 @@ def test_flags_beside_a_grid_file_replace_its_values_and_merge_budgets_and_setti
                                  str(tmp_path / "out"), "--steps", "drawer=5"])
     assert result.exit_code != 0
     assert "'drawer': 1000000" in result.output and "'drawer': 5" in result.output
+    # Without --grid, --out's own grid is what the flags change: only the new seed differs.
+    result = runner.invoke(app, ["experiment", "run", "--out", str(tmp_path / "out"),
+                                 "--seeds", "3"])
+    assert result.exit_code != 0 and "(seeds: [0, 1] -> [3])" in result.output
     # Without a file, flags not given take the CLI's defaults: the paper's five rows.
     default = GridSpec.from_flags()
     assert default.methods == ("leacl", "human", "no-acl", "sparse", "league")
@@ -75,11 +79,18 @@ def test_a_directory_with_another_grid_is_refused_unless_resumed(tmp_path):
     open_grid(root, tiny_grid(), resume=False)
     open_grid(root, tiny_grid(), resume=False)  # the same settings continue it
     other = tiny_grid(seeds=(0, 1))
-    with pytest.raises(GridError, match=r"other settings \(seeds: \[0\] -> \[0, 1\]\).*--resume"):
+    with pytest.raises(GridError,
+                       match=r"other cells or settings \(seeds: \[0\] -> \[0, 1\]\).*--resume"):
         open_grid(root, other, resume=False)
     assert GridSpec.load(root) == tiny_grid()
-    open_grid(root, other, resume=True)
+    assert open_grid(root, other, resume=True) == other == GridSpec.load(root)
+    # Some of its cells at its settings: run without --resume, the saved grid left whole.
+    assert open_grid(root, tiny_grid(seeds=(1,)), resume=False) == other
     assert GridSpec.load(root) == other
+    # New cells with --resume: the saved grid grows to the union, never shrinks.
+    grown = open_grid(root, tiny_grid(methods=("leacl",), seeds=(2,)), resume=True)
+    assert grown.methods == ("human", "sparse", "leacl") and grown.seeds == (0, 1, 2)
+    assert GridSpec.load(root) == grown
     (tmp_path / "busy").mkdir()
     (tmp_path / "busy" / "notes.txt").write_text("mine")
     with pytest.raises(GridError, match="not empty and holds no grid.yaml"):

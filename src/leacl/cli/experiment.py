@@ -40,8 +40,9 @@ def run(
     episodes: int = typer.Option(None, "--episodes", min=1, help="Chained evaluation "
                                  f"episodes per cell (default: {_default('episodes')})."),
     grid: Path = typer.Option(None, "--grid", help="A grid YAML file (tasks, methods, seeds, "
-                              "steps, episodes, settings); the flags given beside it replace "
-                              "its values, --set and task=N budgets are merged into them.",
+                              "steps, episodes, settings; default: --out's grid.yaml when it "
+                              "has one); the flags given beside it replace its values, --set "
+                              "and task=N budgets are merged into them.",
                               exists=True, dir_okay=False),
     settings: list[str] = typer.Option([], "--set", help="A training setting for every cell, "
                                        "KEY=VALUE (docs/training.md)."),
@@ -49,25 +50,29 @@ def run(
     jobs: int = typer.Option(1, "--jobs", min=1, help="Cells at a time (local executor)."),
     address: str = typer.Option(None, "--address", help="Ray cluster address (default: start "
                                 "a local Ray instance)."),
-    resume: bool = typer.Option(False, "--resume", help="Continue a grid in --out with "
-                                "changed settings (finished cells stay finished)."),
+    resume: bool = typer.Option(False, "--resume", help="Continue a grid in --out with new "
+                                "cells or changed settings (finished cells stay finished); "
+                                "some of its cells at its settings run without it."),
 ) -> None:
-    """Train and evaluate every cell of a grid that is not finished yet; then write the
-    report."""
+    """Train and evaluate every cell of a grid that is not finished yet (or of the tasks,
+    methods and seeds chosen from the grid in --out); then write the whole grid's report."""
     from leacl.experiment.report import write_report
     from leacl.train.config import parse_settings
 
     with user_errors():
+        base = grid if grid is not None else out / "grid.yaml"
         spec = GridSpec.from_flags(tasks, methods, seeds, steps, episodes,
                                    parse_settings(settings),
-                                   base=GridSpec.from_yaml(grid) if grid is not None else None)
+                                   base=GridSpec.from_yaml(base) if base.is_file() else None)
         if executor not in EXECUTORS:  # before anything is written into --out
             raise ValueError(f"--executor must be one of {', '.join(EXECUTORS)}, got "
                              f"{executor!r}")
-        spec = open_grid(out, spec, resume=resume)
+        whole = open_grid(out, spec, resume=resume)
         todo = pending(spec, out)
-        total = len(spec.cells())
-        console.print(f"grid {out}: {total} cells, {total - len(todo)} finished, "
+        total, chosen = len(whole.cells()), len(spec.cells())
+        finished = total - len(pending(whole, out))
+        chosen_text = "" if chosen == total else f"; this run: {chosen} of them"
+        console.print(f"grid {out}: {total} cells, {finished} finished{chosen_text}, "
                       f"{len(todo)} to run ({executor})")
         try:
             with _LiveCells(spec, out, todo) as live:
@@ -75,7 +80,7 @@ def run(
                                    progress=live.cell_ended)
         except KeyboardInterrupt:
             left = len(pending(spec, out))
-            interrupted(f"{total - left} of {total} cells finished; the same command goes on "
+            interrupted(f"{chosen - left} of {chosen} cells finished; the same command goes on "
                         "with the other cells, an interrupted one from its newest checkpoint "
                         f"(`leacl experiment report {out}` reports what exists)")
         written = write_report(out)

@@ -143,21 +143,47 @@ class GridSpec:
 
 
 def open_grid(root: Path, spec: GridSpec, *, resume: bool) -> GridSpec:
-    """The spec the grid in ``root`` runs: ``spec`` for a new directory; for one that already
-    holds a grid, the same settings continue it, other settings are refused unless ``resume``
-    (then they replace the saved ones; finished cells stay finished)."""
+    """Open the grid in ``root`` to run ``spec``'s cells; returns the grid ``root`` now holds.
+
+    A new directory holds ``spec``. For one that already holds a grid, ``spec`` may pick some of
+    its cells (a subset of its tasks, methods and seeds at its budgets, episodes and settings);
+    the saved grid is left as it is. Anything else (new cells, other budgets or settings) is
+    refused unless ``resume``; then the saved grid grows to the union of both grids' tasks,
+    methods and seeds, with ``spec``'s budgets, episodes and settings (finished cells stay
+    finished)."""
     saved_file = root / "grid.yaml"
     if saved_file.is_file():
         saved = GridSpec.load(root)
-        if saved != spec and not resume:
+        if _within(spec, saved):
+            return saved
+        if not resume:
             raise GridError(
-                f"{root} holds a grid with other settings ({_difference(saved, spec)}); pass "
-                "--resume to continue it with these settings, or choose another --out")
+                f"{root} holds a grid with other cells or settings ({_difference(saved, spec)});"
+                " pass --resume to add these cells to it with these settings, or choose "
+                "another --out")
+        spec = _union(saved, spec)
     elif root.exists() and any(root.iterdir()):
         raise GridError(f"{root} is not empty and holds no grid.yaml; choose another --out")
     root.mkdir(parents=True, exist_ok=True)
     spec.save(root)
     return spec
+
+
+def _within(part: GridSpec, whole: GridSpec) -> bool:
+    """Whether ``part``'s cells are cells of ``whole``, run with the same settings."""
+    return (set(part.tasks) <= set(whole.tasks) and set(part.methods) <= set(whole.methods)
+            and set(part.seeds) <= set(whole.seeds) and part.episodes == whole.episodes
+            and part.settings == whole.settings
+            and all(part.steps[t] == whole.steps.get(t) for t in part.tasks))
+
+
+def _union(saved: GridSpec, new: GridSpec) -> GridSpec:
+    """``saved``'s axes extended by ``new``'s (saved order first), with ``new``'s settings."""
+    def merged(a: tuple[Any, ...], b: tuple[Any, ...]) -> tuple[Any, ...]:
+        return a + tuple(x for x in b if x not in a)
+    return GridSpec(merged(saved.tasks, new.tasks), merged(saved.methods, new.methods),
+                    merged(saved.seeds, new.seeds), {**saved.steps, **new.steps},
+                    new.episodes, new.settings)
 
 
 def _difference(a: GridSpec, b: GridSpec) -> str:
