@@ -99,7 +99,7 @@ def test_held_object_potentials_reward_holding_then_progress(bowl):
     assert over_plate > held[1] + 0.2
 
 
-def test_joint_potentials_follow_the_joint(tmp_path):
+def test_joint_potentials_follow_the_joint_and_opening_rewards_holding_the_handle():
     env = LiberoEnv("drawer")
     try:
         env.reset(seed=0)
@@ -112,9 +112,36 @@ def test_joint_potentials_follow_the_joint(tmp_path):
                 init=(formula(f"(Open wooden_cabinet_1_bottom_region {f})"),))})
             values.append((opened(env.scene.data), closed(env.scene.data)))
         assert [v[0] for v in values] == sorted(v[0] for v in values)
-        assert all(abs(o + c - 1.0) < 1e-9 for o, c in values)
+        assert [v[1] for v in values] == sorted((v[1] for v in values), reverse=True)
+        env.reset(seed=0)
+        away = opened(env.scene.data)
+        scene, ik = env.scene, ArmIK(env.scene)
+        handle = sampler_for(scene).resolver.place(formula(
+            "(Grasp wooden_cabinet_1_bottom_handle)").args[0]).box
+        assert ik.solve(handle.position(scene.data), scene.data.site_xmat[ik.site].reshape(3, 3))
+        mujoco.mj_forward(scene.model, scene.data)
+        assert opened(env.scene.data) > away + 0.1  # the hand at the handle: ¼ close(d) rises
+        assert closed(env.scene.data) == pytest.approx(1.0)  # closing is the joint alone
     finally:
         env.close()
+
+
+def test_opening_is_shaped_towards_the_grip_on_the_moving_part_where_there_is_one():
+    from leacl.sim.shaping import _grip_on_moving_part
+
+    for task, x, grip in (("drawer", "wooden_cabinet_1_top_region", "wooden_cabinet_1_top_handle"),
+                          ("drawer", "wooden_cabinet_1_bottom_region",
+                           "wooden_cabinet_1_bottom_handle"),
+                          ("mug", "microwave_1", "microwave_1_handle_region"),
+                          ("moka", "flat_stove_1", "flat_stove_1_knob_region")):
+        env = LiberoEnv(task)
+        try:
+            resolver = sampler_for(env.scene).resolver
+            name = formula(f"(Open {x})").args[0]
+            found = _grip_on_moving_part(resolver, name, resolver.joints(name).joint_ids)
+            assert found is not None and found.name == grip, (task, x)
+        finally:
+            env.close()
 
 
 def test_a_shaped_step_pays_the_scaled_potential_and_success_still_ends_it(bowl):

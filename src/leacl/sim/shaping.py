@@ -13,7 +13,7 @@ joint progress) and LEAGUE's per-skill shaping:
 | Align(x, goal, d) | ¼ close(‖eef − x‖) + ¼ grasped + ½ grasped · close(max(xy − d, 0)) |
 | Proximity(x, goal, d) | as Align with the 3-D distance |
 | On(x, y), In(x, r), PlaceIn(x, r) | close(‖x − y‖) |
-| Open/TurnOn(x) | joint progress from the rest edge to the active edge |
+| Open/TurnOn(x) | ¼ close(‖eef − g‖) + ¼ grasped(g) + ½ progress, g the grip site (a handle, a knob) on the part x's joints move; without one, progress: the joint's from the rest edge to the active edge |
 | Close/TurnOff(x) | 1 − that progress |
 | any other atom | 1 when it holds, else 0 |
 | And / Or / Not | mean / max / 0 |
@@ -161,11 +161,32 @@ def _joint(active: bool) -> Term:
         rule = resolver.joints(names["x"])
         adr, rest, span = rule.qpos_adr, rule.rest_inner, rule.active_inner - rule.rest_inner
 
-        def potential(data: mujoco.MjData) -> float:
+        def progress(data: mujoco.MjData) -> float:
             opened = np.clip((data.qpos[adr] - rest) / span, 0.0, 1.0)
             return float(opened.max()) if active else float(1.0 - opened.max())
-        return potential
+        grip = _grip_on_moving_part(resolver, names["x"], rule.joint_ids) if active else None
+        if grip is None:
+            return progress
+        hand, grasped = _hand_to(resolver, grip), _grasped(resolver, grip)
+        return lambda data: (0.25 * close(hand(data)) + 0.25 * grasped(data)
+                             + 0.5 * progress(data))
     return build
+
+
+def _grip_on_moving_part(resolver: NameResolver, x: Name, joint_ids: np.ndarray) -> Place | None:
+    """The grip site (a handle or knob) on the part that ``x``'s joints move, when its fixture
+    has one: a drawer's handle for its region, the microwave door's handle, the stove's knob."""
+    model = resolver.model
+    owner = resolver.names.articulation_of(x.text)
+    moving = {int(b) for b in model.jnt_bodyid[joint_ids]}
+    for site in resolver.names.grip_sites_of(owner) if owner is not None else []:
+        place = resolver.place(Name(site, x.span))
+        body = int(getattr(place.box, "body", 0))
+        while body > 0 and body not in moving:  # the site's body or one it hangs from
+            body = int(model.body_parentid[body])
+        if body > 0:
+            return place
+    return None
 
 
 _TERMS: dict[str, Term] = {
