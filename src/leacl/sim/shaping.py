@@ -13,12 +13,15 @@ joint progress) and LEAGUE's per-skill shaping:
 | Align(x, goal, d) | ¼ close(‖eef − x‖) + ¼ grasped + ½ grasped · close(max(xy − d, 0)) |
 | Proximity(x, goal, d) | as Align with the 3-D distance |
 | On(x, y), In(x, r), PlaceIn(x, r) | close(‖x − y‖) |
-| Open/TurnOn(x) | ¼ close(‖eef − g‖) + ¼ grasped(g) + ½ progress, g the grip site (a handle, a knob) on the part x's joints move; without one, progress: the joint's from the rest edge to the active edge |
-| Close/TurnOff(x) | 1 − that progress |
+| Open/TurnOn(x) | ¼ close(‖eef − g‖) + ¼ grasped(g) + ½ progress (g: see below) |
+| Close/TurnOff(x) | 1 − progress |
 | any other atom | 1 when it holds, else 0 |
 | And / Or / Not | mean / max / 0 |
 
-with ``close(d) = ½(1 − tanh(10 d)) + ½(1 − tanh(2 d))`` (robosuite's reaching reward and a wide
+with progress the joint's share of the way from LIBERO's rest edge to its active edge, g the
+grip site on the part x's joints move (a drawer's handle, the microwave door's handle, the
+stove's knob; without one Open/TurnOn is progress alone), and
+``close(d) = ½(1 − tanh(10 d)) + ½(1 − tanh(2 d))`` (robosuite's reaching reward and a wide
 term whose slope reaches across the workspace), distances between the eef site and a place's
 centre or between two places' centres, in metres. Each step pays ``success + w·(1 − γ)·φ(s')``
 (γ = PPO's discount): the dense term is paid directly, as LIBERO+'s dense baseline pays its terms,
