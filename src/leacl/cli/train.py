@@ -51,13 +51,17 @@ def train(
     envs_per_worker: int = typer.Option(None, "--envs-per-worker", help="Envs per worker "
                                         "process (default: spread over the CPU cores)."),
     method: str = typer.Option(None, "--method", help=_flag_help(
-        f"One of {', '.join(METHODS)}.", "method")),
+        f"One of {', '.join(METHODS)}: leacl the curriculum, no-acl the subtasks at their "
+        "targets, sparse the target alone, league the subtasks at their targets with dense "
+        "rewards (docs/training.md).", "method")),
     settings: list[str] = typer.Option([], "--set", help=_SET_HELP),
     resume: Path = typer.Option(None, "--resume", help="Continue the run in this directory "
                                 "from its newest complete checkpoint (settings are taken from "
                                 "it; --steps N extends it to N env steps)."),
 ) -> None:
-    """Train one goal-conditioned PPO policy through a plan's subtasks (sparse rewards only)."""
+    """Train one goal-conditioned PPO policy through a plan's subtasks (sparse rewards).
+
+    --method trains the paper's baselines instead; league adds dense rewards."""
     from leacl.train.trainer import resume as resume_training
     from leacl.train.trainer import train as run_training
 
