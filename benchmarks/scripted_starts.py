@@ -1,4 +1,4 @@
-"""The starts a scripted controller runs a subtask from, for scripted_lift.py and scripted_place.py.
+"""The starts a scripted controller runs a subtask from (scripted_lift, _place and _pull.py).
 
 A run's newest checkpoint gives the start-state buffer of the subtask before the one asked for
 (the end states in which that subtask succeeded at its target: what this one trains from),
