@@ -45,19 +45,18 @@ def main() -> None:
     assert isinstance(x, Name)
     rule = NameResolver(scene.model, starts.plan.problem).joints(x)
     joint = int(rule.joint_ids[0])
-    span = rule.active_inner - rule.rest_inner
+    opening = -1.0 if rule.decreasing else 1.0  # the way along the joint's axis that opens it
+    action = np.zeros(starts.scene_env.action_space.shape, dtype=np.float32)
+    action[-1] = 1.0  # fingers closed
     rng = np.random.default_rng(0)
     opened, furthest = 0, []
     for i in range(args.episodes):
         starts.reset(i, rng)
         best, success = 0.0, False
         for _ in range(starts.stage.horizon):
-            axis = scene.data.xaxis[joint] * np.sign(span)  # the way the joint opens
-            action = np.zeros(starts.scene_env.action_space.shape, dtype=np.float32)
-            action[:3], action[-1] = args.speed * axis, 1.0  # along the axis, fingers closed
+            action[:3] = args.speed * opening * scene.data.xaxis[joint]
             info = starts.scene_env.step(action)[4]
-            progress = (scene.data.qpos[rule.qpos_adr] - rule.rest_inner) / span
-            best = max(best, float(np.clip(progress, 0.0, 1.0).max()))
+            best = max(best, rule.progress(scene.data))
             if info["is_success"]:
                 success = True
                 break

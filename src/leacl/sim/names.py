@@ -91,6 +91,13 @@ class JointRule:
     rest_inner: float
     decreasing: bool
 
+    def progress(self, data: mujoco.MjData) -> float:
+        """How far its joints have moved from the rest edge towards the active edge: the
+        furthest joint's share of that way, clipped to [0, 1] (0 at rest, 1 at LIBERO's open /
+        turned-on threshold)."""
+        span = self.active_inner - self.rest_inner
+        return float(np.clip((data.qpos[self.qpos_adr] - self.rest_inner) / span, 0.0, 1.0).max())
+
     def threshold(self, active: bool, fraction: float | None) -> float:
         """The joint value an Open/TurnOn (`active`) or Close/TurnOff atom compares against:
         LIBERO's inner edge for the stock form (`fraction` None), else LIBERO+'s blend

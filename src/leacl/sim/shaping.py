@@ -162,11 +162,9 @@ def _joint(active: bool) -> Term:
     def build(resolver: NameResolver, names: dict[str, Name],
               numbers: dict[str, float]) -> Potential:
         rule = resolver.joints(names["x"])
-        adr, rest, span = rule.qpos_adr, rule.rest_inner, rule.active_inner - rule.rest_inner
 
         def progress(data: mujoco.MjData) -> float:
-            opened = np.clip((data.qpos[adr] - rest) / span, 0.0, 1.0)
-            return float(opened.max()) if active else float(1.0 - opened.max())
+            return rule.progress(data) if active else 1.0 - rule.progress(data)
         grip = _grip_on_moving_part(resolver, names["x"], rule.joint_ids) if active else None
         if grip is None:
             return progress
@@ -181,10 +179,11 @@ def _grip_on_moving_part(resolver: NameResolver, x: Name, joint_ids: np.ndarray)
     has one: a drawer's handle for its region, the microwave door's handle, the stove's knob."""
     model = resolver.model
     owner = resolver.names.articulation_of(x.text)
+    assert owner is not None  # x has joints
     moving = {int(b) for b in model.jnt_bodyid[joint_ids]}
-    for site in resolver.names.grip_sites_of(owner) if owner is not None else []:
+    for site in resolver.names.grip_sites_of(owner):
         place = resolver.place(Name(site, x.span))
-        body = int(getattr(place.box, "body", 0))
+        body = place.box.body
         while body > 0 and body not in moving:  # the site's body or one it hangs from
             body = int(model.body_parentid[body])
         if body > 0:
